@@ -1,0 +1,5 @@
+"""pavedyn: a road vehicle crossing concrete pavement slabs."""
+
+from pavedyn._version import __version__
+
+__all__ = ["__version__"]
