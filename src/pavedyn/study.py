@@ -1,0 +1,185 @@
+"""Studies: passages of one vehicle–slab system over speeds × variants.
+
+Passages are independent, so a study maps :func:`run_passage` over them through any
+``concurrent.futures``-style executor (a process pool, or a cluster's executor); without one they run in
+this process. Results come back in the order of the study, whatever the order of completion.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from pavedyn.coupling import CoupledSystem
+from pavedyn.errors import InputError, NumericalBlowUpError
+from pavedyn.integrators import check_rk4_step, integrate_ivp, integrate_rk4
+from pavedyn.results import PassageResult, StudyResult
+
+KMH = 1.0 / 3.6
+"""One km/h in m/s."""
+
+Integrator = Literal["rk4", "scipy"]
+
+
+@dataclass(frozen=True)
+class Variant:
+    """An initial state of the vehicle: coordinates r(0) (m or rad), velocities zero.
+
+    Attributes:
+        name: label used in tables (``"a"``, ``"b"``).
+        r0: initial coordinates, one per vehicle dof; None for rest.
+    """
+
+    name: str
+    r0: tuple[float, ...] | None = None
+
+
+@dataclass(frozen=True)
+class StudySpec:
+    """What to run.
+
+    Attributes:
+        speeds_kmh: vehicle speeds [km/h].
+        variants: initial states.
+        dt: RK4 step [s] (for ``"scipy"``: the observation grid, extremes taken on it).
+        integrator: ``"rk4"`` (the paper's) or ``"scipy"`` (adaptive ``solve_ivp``).
+        output_dt: interval of the decimated time histories [s].
+        ivp_method, rtol, atol, max_step: options of the ``"scipy"`` path.
+    """
+
+    speeds_kmh: tuple[float, ...]
+    variants: tuple[Variant, ...] = (Variant("rest"),)
+    dt: float = 1e-4
+    integrator: Integrator = "rk4"
+    output_dt: float = 1e-3
+    ivp_method: str = "RK45"
+    rtol: float = 1e-8
+    atol: float = 1e-12
+    max_step: float = 1e-3
+    tasks: tuple[tuple[int, int], ...] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if not self.speeds_kmh:
+            raise InputError("study.speeds_kmh is empty")
+        for v in self.speeds_kmh:
+            if not (np.isfinite(v) and v > 0.0):
+                raise InputError(f"study.speeds_kmh: every speed must be positive and finite, got {v!r}")
+        if not (np.isfinite(self.dt) and self.dt > 0.0):
+            raise InputError(f"study.dt must be positive, got {self.dt!r}")
+        if not (np.isfinite(self.output_dt) and self.output_dt > 0.0):
+            raise InputError(f"study.output_dt must be positive, got {self.output_dt!r}")
+        if self.integrator not in ("rk4", "scipy"):
+            raise InputError(f"study.integrator must be 'rk4' or 'scipy', got {self.integrator!r}")
+        names = [v.name for v in self.variants]
+        if len(set(names)) != len(names):
+            raise InputError(f"study.variants: duplicate names in {names}")
+        tasks = tuple((i, k) for i in range(len(self.variants)) for k in range(len(self.speeds_kmh)))
+        object.__setattr__(self, "tasks", tasks)
+
+
+def run_passage(system: CoupledSystem, spec: StudySpec, variant: Variant, speed_kmh: float) -> PassageResult:
+    """One passage; raises :class:`NumericalBlowUpError` if the state stops being finite."""
+    speed = speed_kmh * KMH
+    if spec.integrator == "rk4":
+        raw = integrate_rk4(system, speed, variant.r0, spec.dt)
+    else:
+        raw = integrate_ivp(
+            system,
+            speed,
+            variant.r0,
+            spec.dt,
+            method=spec.ivp_method,  # type: ignore[arg-type]
+            rtol=spec.rtol,
+            atol=spec.atol,
+            max_step=spec.max_step,
+        )
+    if raw.failed_at is not None or not (np.all(np.isfinite(raw.w_mid)) and np.all(np.isfinite(raw.P))):
+        t_fail = float(raw.t[raw.failed_at]) if raw.failed_at is not None else float("nan")
+        raise NumericalBlowUpError(
+            f"passage diverged (non-finite state) at t = {t_fail:.4g} s: variant {variant.name!r}, "
+            f"speed {speed_kmh:g} km/h; reduce the time step or check the parameters",
+            speed_kmh=speed_kmh,
+            variant=variant.name,
+            time=t_fail,
+        )
+    return PassageResult.from_raw(
+        raw,
+        variant=variant.name,
+        speed_kmh=speed_kmh,
+        G=system.vehicle.G,
+        axle_ids=system.vehicle.axle_ids,
+        output_dt=spec.output_dt,
+    )
+
+
+def _run_task(system: CoupledSystem, spec: StudySpec, task: tuple[int, int]) -> PassageResult:
+    i, k = task
+    return run_passage(system, spec, spec.variants[i], spec.speeds_kmh[k])
+
+
+def run_study(
+    system: CoupledSystem,
+    spec: StudySpec,
+    *,
+    executor: Executor | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    attrs: dict[str, object] | None = None,
+) -> StudyResult:
+    """All passages of ``spec``; ``progress(done, total)`` is called as passages finish.
+
+    The step is checked against the RK4 stability limit before anything runs. With an executor, the
+    slowest passages (lowest speeds, the longest) are submitted first.
+    """
+    for v in spec.variants:
+        if v.r0 is not None and len(v.r0) != system.n_dof:
+            raise InputError(
+                f"study.variants[{v.name!r}].r0 has {len(v.r0)} entries, vehicle "
+                f"{system.vehicle.model.name!r} has {system.n_dof}"
+            )
+    if spec.integrator == "rk4":
+        check_rk4_step(system, spec.dt)
+    tasks = spec.tasks
+    total = len(tasks)
+    results: list[PassageResult | None] = [None] * total
+    if executor is None:
+        for n, task in enumerate(tasks):
+            results[n] = _run_task(system, spec, task)
+            if progress:
+                progress(n + 1, total)
+    else:
+        order = sorted(range(total), key=lambda n: spec.speeds_kmh[tasks[n][1]])
+        futures = {executor.submit(_run_task, system, spec, tasks[n]): n for n in order}
+        from concurrent.futures import as_completed
+
+        for done, fut in enumerate(as_completed(futures), start=1):
+            results[futures[fut]] = fut.result()
+            if progress:
+                progress(done, total)
+    vehicle = system.vehicle
+    return StudyResult(
+        passages=tuple(r for r in results if r is not None),
+        axle_ids=vehicle.axle_ids,
+        dof_names=tuple(d.name for d in vehicle.model.dofs),
+        G=tuple(float(g) for g in vehicle.G),
+        attrs=dict(attrs or {}),
+    )
+
+
+def speeds_range(start: float, stop: float, step: float) -> tuple[float, ...]:
+    """Speeds from ``start`` to ``stop`` inclusive in steps of ``step`` [km/h]."""
+    n = int(np.floor((stop - start) / step + 1e-9)) + 1
+    return tuple(float(start + i * step) for i in range(n))
+
+
+__all__: Sequence[str] = (
+    "KMH",
+    "StudySpec",
+    "Variant",
+    "run_passage",
+    "run_study",
+    "speeds_range",
+)
