@@ -40,13 +40,11 @@ def summarise(raw: RawPassage, G: NDArray[np.float64], axle_ids: Sequence[int]) 
     mean = (wts[:, None] * F).sum(axis=0) / total
     std = np.sqrt(np.maximum((wts[:, None] * (F - mean) ** 2).sum(axis=0) / total, 0.0))
     i_max = int(np.argmax(raw.w_mid))
-    out: dict[str, float] = {
-        "w_max_mm": float(raw.w_mid[i_max] * 1e3),
-        "t_w_max_s": float(raw.t[i_max]),
-        "w_min_mm": float(raw.w_mid.min() * 1e3),
-    }
+    out: dict[str, float] = {"w_max_mm": float(raw.w_mid[i_max] * 1e3)}
     for j, axle in enumerate(axle_ids):
         out[f"dF{axle}_kN"] = float((F[:, j].max() - F[:, j].min()) * 1e-3)
+    out["t_w_max_s"] = float(raw.t[i_max])
+    out["w_min_mm"] = float(raw.w_mid.min() * 1e3)
     for j, axle in enumerate(axle_ids):
         out[f"Fmax{axle}_kN"] = float(F[:, j].max() * 1e-3)
         out[f"Fmin{axle}_kN"] = float(F[:, j].min() * 1e-3)
