@@ -69,19 +69,30 @@ class CoupledSystem:
     Attributes:
         vehicle: the assembled vehicle.
         basis: the slab's modal basis.
-        y_track: wheel path y [m] of every axle.
-        friction_law: ``"clip"`` or ``"tanh"`` (MODEL.md §1).
+        y_track: wheel path y [m] of every axle; or several paths, between which each axle's load is
+            split equally (e.g. the two wheels of an axle). The axle then rides on the mean deflection
+            of its paths, the counterpart of the split load, so the coupling stays symmetric.
     """
 
     vehicle: AssembledVehicle
     basis: SineBasis
-    y_track: float
-    friction_law: str = "clip"
+    y_track: float | tuple[float, ...]
 
     def __post_init__(self) -> None:
         ly = self.basis.plate.ly
-        if not 0.0 <= self.y_track <= ly:
-            raise ValueError(f"y_track = {self.y_track!r} m lies outside the slab (0 ≤ y ≤ {ly})")
+        for y in self.paths:
+            if not 0.0 <= y <= ly:
+                raise ValueError(f"y_track = {y!r} m lies outside the slab (0 ≤ y ≤ {ly})")
+
+    @property
+    def paths(self) -> tuple[float, ...]:
+        """The wheel paths y [m]."""
+        return self.y_track if isinstance(self.y_track, tuple) else (float(self.y_track),)
+
+    @property
+    def friction_law(self) -> str:
+        """The vehicle's friction law, ``"clip"`` or ``"tanh"`` (MODEL.md §1)."""
+        return self.vehicle.model.friction_law
 
     @property
     def n_dof(self) -> int:
@@ -118,7 +129,8 @@ class CoupledSystem:
     def slab_arrays(self) -> tuple[Any, ...]:
         b = self.basis
         n_axles = self.vehicle.offsets.size
-        Yc = np.repeat(b.y_factors(self.y_track)[None, :], n_axles, axis=0)
+        y_path = b.y_factors(np.asarray(self.paths)).mean(axis=1)
+        Yc = np.repeat(y_path[None, :], n_axles, axis=0)
         return (
             b.kx.copy(),
             np.ascontiguousarray(Yc),

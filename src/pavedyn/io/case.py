@@ -264,7 +264,7 @@ class Case:
         plate = Plate(s.lx, s.ly, s.h, s.E, s.nu, s.rho, s.omega_b)
         basis = SineBasis(plate, Foundation(f.K), s.modes[0], s.modes[1])
         vehicle = self.model.vehicle.build()
-        return CoupledSystem(vehicle.assemble(), basis, s.y_track, vehicle.friction_law)
+        return CoupledSystem(vehicle.assemble(), basis, s.y_track)
 
     def study(self) -> StudySpec:
         st = self.model.study
