@@ -128,19 +128,23 @@ def moving_force_modal_history(
     Each mode: q̈ + 2ω_b·q̇ + ω_mn²·q = (4P/(μ·lx·ly))·sin(mπvt/lx)·sin(nπy/ly) while the force is on the
     slab (MODEL.md §6), closed form by :func:`sine_forced_oscillator` and :func:`free_oscillator`.
     """
+    # Written out from the plate's data (MODEL.md §2), not taken from the basis under test.
     p = basis.plate
+    K = basis.foundation.K
+    mu = p.rho * p.h
+    D = p.E * p.h**3 / (12.0 * (1.0 - p.nu**2))
     t_exit = p.lx / speed
     on = t <= t_exit
     out = np.zeros((t.size, basis.M, basis.N))
-    Y = basis.y_factors(y_track)
-    omega = np.sqrt(basis.omega2)
     for m in range(basis.M):
         Omega = (m + 1) * np.pi * speed / p.lx
         for n in range(basis.N):
-            A = force * Y[n] / basis.modal_mass[m, n]
-            q, _ = sine_forced_oscillator(t[on], omega[m, n], p.omega_b, A, Omega)
+            lam = ((m + 1) * np.pi / p.lx) ** 2 + ((n + 1) * np.pi / p.ly) ** 2
+            omega = np.sqrt((D * lam**2 + K) / mu)
+            A = 4.0 * force * np.sin((n + 1) * np.pi * y_track / p.ly) / (mu * p.lx * p.ly)
+            q, _ = sine_forced_oscillator(t[on], omega, p.omega_b, A, Omega)
             out[on, m, n] = q
-            qe, qde = sine_forced_oscillator(np.array([t_exit]), omega[m, n], p.omega_b, A, Omega)
-            qf, _ = free_oscillator(t[~on] - t_exit, omega[m, n], p.omega_b, qe[0], qde[0])
+            qe, qde = sine_forced_oscillator(np.array([t_exit]), omega, p.omega_b, A, Omega)
+            qf, _ = free_oscillator(t[~on] - t_exit, omega, p.omega_b, qe[0], qde[0])
             out[~on, m, n] = qf
     return out

@@ -56,11 +56,11 @@ def test_moving_force_matches_closed_form_mode_by_mode() -> None:
     "Vibration of Solids and Structures under Moving Loads", beam case mode by mode: particular plus
     homogeneous solution), summed at mid-slab. A trailing axle of zero load keeps the passage running
     after the force leaves. Speed chosen so that Ω_11/ω_11 = 0.22: the response differs from the
-    quasi-static one by several per cent (checked), so dynamics is tested, not statics; ω_b = 50 rad/s
-    so that damping matters too.
+    quasi-static one by 22 % of max|w| (asserted > 2 %), and the free vibration after the exit reaches
+    20 % (asserted > 1 %), so dynamics is tested, not statics; ω_b = 50 rad/s so that damping matters.
 
-    Tolerance 1e-7 of max|w|: RK4's global error at ω_max·dt = 0.05 is ~4e-9 of max|w| (measured),
-    so the margin is 25×; a wrong damping, frequency or phase is off by more than 1e-3.
+    Tolerance 1e-7 of max|w|: RK4's global error at ω_max·dt = 0.05 is 3.8e-9 of max|w| (measured),
+    so the margin is 26×; a wrong damping, frequency or phase is off by more than 1e-3.
     """
     plate = replace(PAPER_PLATE, omega_b=50.0)
     basis = SineBasis(plate, PAPER_FOUNDATION, 3, 3)

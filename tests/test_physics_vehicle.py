@@ -88,8 +88,8 @@ def test_tatra_free_vibration_shows_eigh_frequencies() -> None:
     ``scipy.linalg.eigh(K, M)`` (MODEL.md §6 "vehicle alone") of the hand-written K, M. Over 2.1 s,
     3 to 23 periods of the five modes (1.6 to 11.1 Hz), so a frequency off by 1e-4 would show.
 
-    Tolerance 1e-4 of max|r_i| per dof: the stiff slab's compliance leaves 6e-6 (measured; it scales
-    with 1/K), RK4 at dt = half the stability limit adds < 1e-12.
+    Tolerance 1e-4 of max|r_i| per dof: the stiff slab's compliance leaves 1.0e-5 (measured, worst
+    dof; it scales with 1/K), RK4 at dt = half the stability limit adds < 1e-12.
     """
     veh = tatra815(TATRA_LINEAR_UNDAMPED).assemble()
     system = CoupledSystem(veh, RIGID, 1.875)
@@ -123,7 +123,8 @@ def test_tatra_damped_free_vibration_matches_state_space_eigenvalues() -> None:
     Reference: roots λ of the quadratic eigenvalue problem det(λ²·M + λ·C + K) = 0, i.e. the
     eigenvalues of the state matrix A = [[0, I], [−M⁻¹K, −M⁻¹C]] (MODEL.md §6), and
     x(t) = V·diag(e^{λt})·V⁻¹·x0 from its eigenvectors; hand-written M, K, C. Tolerance 1e-4 of
-    max|r_i| as in the undamped case; a damping off by 1 % changes the response by more than 1e-3.
+    max|r_i| as in the undamped case (measured 7.7e-6); all dampers 1 % stronger would change the
+    response by 4.3e-3 of max|r_i|, 43× the tolerance.
     """
     veh = tatra815(TATRA_LINEAR_DAMPED).assemble()
     system = CoupledSystem(veh, RIGID, 1.875)
@@ -168,11 +169,11 @@ def test_quarter_car_frequencies_closed_form_vs_eigh() -> None:
 @pytest.mark.parametrize("r0", [[0.01, 0.0], [0.0, 0.005]])
 def test_quarter_car_free_vibration(r0: list[float]) -> None:
     """Undamped quarter car released from r0 on rigid ground: closed-form modal superposition with
-    the biquadratic's ω1, ω2 (1.2 Hz and 9.5 Hz here) and mode shapes (1, 1 − ms·ω²/ks), over 2 s
-    (2.4 and 19 periods).
+    the biquadratic's ω1, ω2 (1.26 Hz and 9.83 Hz here) and mode shapes (1, 1 − ms·ω²/ks), over 2 s
+    (2.5 and 19.7 periods).
 
     The quarter car has one axle, always on the slab during a passage, so the slab stiffness is
-    the only error: tolerance 1e-4 of the amplitude (measured ~1e-6)."""
+    the only error: tolerance 1e-4 of the amplitude (measured 1.6e-6 and 7.5e-6)."""
     system = CoupledSystem(quarter_car(QC).assemble(), RIGID, 1.875)
     res = integrate_rk4(system, 3.0, r0, 0.5 * check_rk4_step(system, 1e-9))
     omega = quarter_car_frequencies(QC)
