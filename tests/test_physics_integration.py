@@ -158,20 +158,15 @@ def test_rk4_stability_limit_is_real(vehicle: AssembledVehicle) -> None:
     assert status >= 0 or np.abs(w).max() > 1e6 * w_ref
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="CoupledSystem.friction_law (default 'clip') ignores VehicleModel.friction_law: a vehicle "
-    "built with friction_law='tanh' is integrated with the clip law (coupling.py, CoupledSystem)",
-)
 def test_friction_law_of_the_vehicle_is_the_one_integrated() -> None:
     """MODEL.md §1 offers R = f2·tanh(ḋ2/ḋc) as an option beside the default clip; the vehicle carries
-    the choice (``tatra815(..., friction_law="tanh")``, VehicleModel.friction_law). A passage of that
-    vehicle must use tanh: its axle loads equal those of a system told "tanh" explicitly, to round-off
-    (1e-9 of G), whereas the clip law gives loads ~175 N different at 72 km/h (measured)."""
+    the choice (``tatra815(..., friction_law="tanh")``) and the coupled system takes it from there, with
+    no second default. The two laws give axle loads ~175 N apart at 72 km/h (measured), so a system
+    that silently fell back to clip would give 0 difference and fail."""
     basis = SineBasis(PAPER_PLATE, PAPER_FOUNDATION, 1, 1)
     veh = tatra815(TATRA, friction_law="tanh").assemble()
-    implicit = integrate_rk4(CoupledSystem(veh, basis, 1.875), SPEED, R0, 2e-4)
-    explicit = integrate_rk4(CoupledSystem(veh, basis, 1.875, friction_law="tanh"), SPEED, R0, 2e-4)
+    system = CoupledSystem(veh, basis, 1.875)
+    assert system.friction_law == "tanh"
+    tanh = integrate_rk4(system, SPEED, R0, 2e-4)
     clip = integrate_rk4(CoupledSystem(tatra815(TATRA).assemble(), basis, 1.875), SPEED, R0, 2e-4)
-    assert np.abs(explicit.P - clip.P).max() > 10.0  # the two laws do differ here
-    assert np.abs(implicit.P - explicit.P).max() < 1e-9 * veh.G.max()
+    assert np.abs(tanh.P - clip.P).max() > 10.0
