@@ -17,6 +17,7 @@ import numpy as np
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import InputError, NumericalBlowUpError
 from pavedyn.integrators import check_rk4_step, integrate_ivp, integrate_rk4
+from pavedyn.quasistatic import quasi_static_passage
 from pavedyn.results import PassageResult, StudyResult
 
 KMH = 1.0 / 3.6
@@ -49,6 +50,8 @@ class StudySpec:
         integrator: ``"rk4"`` (the paper's) or ``"scipy"`` (adaptive ``solve_ivp``).
         output_dt: interval of the decimated time histories [s].
         ivp_method, rtol, atol, max_step: options of the ``"scipy"`` path.
+        quasi_static: also run each passage quasi-statically (inertia ignored) and report
+            ``w_qs_max_mm`` and the dynamic amplification factor ``daf_w = w_max / w_qs_max``.
     """
 
     speeds_kmh: tuple[float, ...]
@@ -60,6 +63,7 @@ class StudySpec:
     rtol: float = 1e-8
     atol: float = 1e-12
     max_step: float = 1e-3
+    quasi_static: bool = False
     tasks: tuple[tuple[int, int], ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -106,7 +110,7 @@ def run_passage(system: CoupledSystem, spec: StudySpec, variant: Variant, speed_
             variant=variant.name,
             time=t_fail,
         )
-    return PassageResult.from_raw(
+    result = PassageResult.from_raw(
         raw,
         variant=variant.name,
         speed_kmh=speed_kmh,
@@ -114,6 +118,11 @@ def run_passage(system: CoupledSystem, spec: StudySpec, variant: Variant, speed_
         axle_ids=system.vehicle.axle_ids,
         output_dt=spec.output_dt,
     )
+    if spec.quasi_static:
+        w_qs = float(quasi_static_passage(system, speed, spec.dt).w_mid.max())
+        result.summary["w_qs_max_mm"] = w_qs * 1e3
+        result.summary["daf_w"] = float(raw.w_mid.max()) / w_qs
+    return result
 
 
 def _run_task(system: CoupledSystem, spec: StudySpec, task: tuple[int, int]) -> PassageResult:

@@ -1,0 +1,83 @@
+"""The quasi-static passage: the same passage with the inertia of slab and vehicle ignored.
+
+At every instant the vehicle and the slab are in static equilibrium under the static axle loads G, the
+slab's deflection under the wheels feeding back into the tyres as in the dynamic model (MODEL.md §3).
+With w_j = Σ_k C_jk·ε_k·P_k (C the slab's static compliance between the contact points), u_j = −ε_j·w_j,
+member forces s = diag(k)·(B·r − S·u) and axle loads P = G − T·s (T picks the tyre of each axle), the
+unknowns (r, P) solve the linear system
+
+    Bᵀ·s = 0,    P + T·s = G.
+
+For a statically determinate vehicle (the Tatra 815 and quarter car models) this gives P = G exactly;
+the general solve also serves statically indeterminate vehicles. Dividing a dynamic extreme by its
+quasi-static counterpart gives the dynamic amplification factor.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pavedyn.coupling import CoupledSystem
+from pavedyn.integrators.passage import RawPassage
+
+
+def contact_compliance(system: CoupledSystem, x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Static compliance C_jk [m/N] between the axles at positions ``x`` (shape (n_t, n_axles)) along
+    their wheel paths, from the modal series Σ φ(x_j)·φ(x_k) / (m·ω²); shape (n_t, n_axles, n_axles)."""
+    kx, Yc, omega2, inv_mass, _ = system.slab_arrays
+    X = np.sin(x[..., None] * kx)  # (n_t, na, M)
+    # Σ_n Yc_jn·Yc_kn / (m·ω²)_mn for each m: (na, na, M)
+    Ymix = np.einsum("jn,kn,mn->jkm", Yc, Yc, inv_mass / omega2)
+    return np.einsum("tjm,tkm,jkm->tjk", X, X, Ymix)
+
+
+def quasi_static_passage(system: CoupledSystem, speed: float, dt: float) -> RawPassage:
+    """The quasi-static passage at ``speed`` [m/s], observed on the grid of :func:`integrate_rk4` with
+    step ``dt`` [s] (so that its extremes compare one to one with the dynamic run's)."""
+    sched = system.schedule(speed)
+    steps = sched.steps(dt)
+    ts, segs, eps = [], [], []
+    for s, ns in enumerate(steps):
+        grid = np.linspace(sched.breaks[s], sched.breaks[s + 1], int(ns) + 1)
+        ts.append(grid)
+        segs.append(np.full(grid.size, s, dtype=np.int64))
+        eps.append(np.repeat(sched.on_slab[s][None, :], grid.size, axis=0))
+    t = np.concatenate(ts)
+    segment = np.concatenate(segs)
+    on = np.concatenate(eps)
+    veh = system.vehicle
+    x = speed * t[:, None] - veh.offsets[None, :]
+    C = contact_compliance(system, x) * on[:, :, None] * on[:, None, :]
+    P, r = _equilibrium(system, C)
+    kx, Yc, omega2, inv_mass, _ = system.slab_arrays
+    Xmid, Ymid = system.mid_factors
+    # q_mn = Σ_j ε_j·P_j·X_m(x_j)·Yc_jn / (m·ω²)_mn, evaluated only at the middle of the slab.
+    X = np.sin(x[..., None] * kx) * on[..., None]  # (n_t, na, M)
+    w_mid = np.einsum("tj,tjm,jn,mn,m,n->t", P, X, Yc, inv_mass / omega2, Xmid, Ymid)
+    return RawPassage(t, w_mid, P, r, segment, sched)
+
+
+def _equilibrium(
+    system: CoupledSystem, C: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Axle loads P (n_t, na) and vehicle coordinates r (n_t, n) of the static coupled equilibrium."""
+    veh = system.vehicle
+    n, na, nt = veh.n_dof, veh.offsets.size, C.shape[0]
+    if n == 0:
+        return np.repeat(veh.G[None, :], nt, axis=0), np.zeros((nt, 0))
+    T = np.zeros((na, veh.k.size))
+    for j, i in enumerate(veh.tyre_of_axle):
+        if i >= 0:
+            T[j, i] = 1.0
+    Kd = np.diag(veh.k)
+    S = T.T
+    A = np.zeros((nt, n + na, n + na))
+    A[:, :n, :n] = veh.B.T @ Kd @ veh.B
+    A[:, :n, n:] = np.einsum("ij,tjk->tik", veh.B.T @ Kd @ S, C)
+    A[:, n:, :n] = T @ Kd @ veh.B
+    A[:, n:, n:] = np.eye(na) + np.einsum("ij,tjk->tik", T @ Kd @ S, C)
+    rhs = np.zeros((nt, n + na))
+    rhs[:, n:] = veh.G
+    sol = np.asarray(np.linalg.solve(A, rhs[..., None])[..., 0], dtype=np.float64)
+    return sol[:, n:], sol[:, :n]
