@@ -1,0 +1,82 @@
+"""Closed forms for a slab on a Winkler foundation (Westergaard; Ioannides et al.): the verification targets.
+
+All lengths in m, forces in N, K in N/m³, stresses in Pa; ℓ = (D/K)^¼ is the radius of relative stiffness
+(:func:`pavedyn.slab.plate.radius_of_relative_stiffness`).
+
+References:
+    H. M. Westergaard, "Stresses in concrete pavements computed by theoretical analysis", Public Roads 7
+    (1926) 25–35.
+    H. M. Westergaard, "New formulas for stresses in concrete pavements of airfields", Trans. ASCE 113
+    (1948) 425–444.
+    A. M. Ioannides, M. R. Thompson, E. J. Barenberg, "Westergaard solutions reconsidered", Transportation
+    Research Record 1043 (1985) 13–23.
+    Y. H. Huang, *Pavement Analysis and Design*, 2nd ed., Pearson, 2004, §4.2.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+EULER_GAMMA = 0.5772156649015329
+
+
+def interior_deflection(P: float, K: float, ell: float) -> float:
+    """Deflection under a point force far from the edges, P/(8·K·ℓ²) [m] (Westergaard 1926)."""
+    return P / (8.0 * K * ell**2)
+
+
+def edge_deflection(P: float, K: float, ell: float, nu: float) -> float:
+    """Deflection under a point force at a straight free edge, (1 + 0.4ν)/√6 · P/(K·ℓ²) [m].
+
+    Westergaard's (1948) edge deflection at a vanishing load radius, in the form quoted by the issue.
+    For 0 ≤ ν ≤ 0.2 it agrees within 0.51 % with :func:`edge_deflection_sqrt` (equal at ν = 0 and
+    ν ≈ 0.2); they part beyond ν = 0.2 (1.6 % at ν = 0.3).
+    """
+    return (1.0 + 0.4 * nu) / np.sqrt(6.0) * P / (K * ell**2)
+
+
+def edge_deflection_sqrt(P: float, K: float, ell: float, nu: float) -> float:
+    """Westergaard's (1948) edge deflection √(2 + 1.2ν)·P/√(E·h³·K) at a vanishing load radius [m].
+
+    With E·h³ = 12(1 − ν²)·K·ℓ⁴ this is √(2 + 1.2ν)/√(12(1 − ν²)) · P/(K·ℓ²).
+    """
+    return float(np.sqrt((2.0 + 1.2 * nu) / (12.0 * (1.0 - nu**2))) * P / (K * ell**2))
+
+
+def corner_deflection(P: float, K: float, ell: float, c: float = 0.0) -> float:
+    """Corner deflection (1.205 − 0.69·c/ℓ)·P/(K·ℓ²) [m] under a square load of side c at the corner.
+
+    Ioannides et al. (1985), fitted to finite-element results with ν = 0.15; Westergaard's (1926)
+    coefficient 1.1 is known to be low. The coefficient depends on ν (a Kirchhoff plate with ν = 0.2
+    gives about 1.229), so compare at ν = 0.15.
+    """
+    return (1.205 - 0.69 * c / ell) * P / (K * ell**2)
+
+
+def equivalent_radius(a: float, h: float) -> float:
+    """Westergaard's equivalent radius b [m] of a circular load of radius a on a slab of thickness h.
+
+    b = a for a ≥ 1.724·h, else √(1.6·a² + h²) − 0.675·h: a correction for the thick-plate stresses
+    under a small load, which the Kirchhoff plate does not have.
+    """
+    if not a > 0.0 or not h > 0.0:
+        raise ValueError(f"equivalent_radius needs a > 0 and h > 0, got a={a!r}, h={h!r}")
+    if a >= 1.724 * h:
+        return a
+    return float(np.sqrt(1.6 * a * a + h * h) - 0.675 * h)
+
+
+def interior_stress(
+    P: float, a: float, h: float, ell: float, nu: float, thick_plate_correction: bool = True
+) -> float:
+    """Westergaard's (1926) bottom-fibre stress under a circular load of radius a far from the edges [Pa]:
+
+        σ = 3(1 + ν)·P/(2π·h²) · (ln(ℓ/b) + ln 2 − γ + ½),   ln 2 − γ + ½ = 0.6159,
+
+    b from :func:`equivalent_radius`, or b = a without ``thick_plate_correction`` (the thin-plate value,
+    the one a Kirchhoff model must reproduce). At ν = 0.15 this is the familiar form (Huang 2004)
+    σ = 0.316·P/h²·(4·log₁₀(ℓ/b) + 1.069). Asymptotic for a ≪ ℓ.
+    """
+    b = equivalent_radius(a, h) if thick_plate_correction else a
+    c0 = np.log(2.0) - EULER_GAMMA + 0.5
+    return float(3.0 * (1.0 + nu) * P / (2.0 * np.pi * h * h) * (np.log(ell / b) + c0))
