@@ -31,3 +31,11 @@ class NumericalBlowUpError(ComputationError):
         self.speed_kmh = speed_kmh
         self.variant = variant
         self.time = time
+
+    def __reduce__(self) -> tuple[object, ...]:
+        # Keyword-only arguments: pickle (a process pool returning the error) needs to be told them.
+        return (_blow_up, (str(self), self.speed_kmh, self.variant, self.time))
+
+
+def _blow_up(message: str, speed_kmh: float, variant: str, time: float) -> NumericalBlowUpError:
+    return NumericalBlowUpError(message, speed_kmh=speed_kmh, variant=variant, time=time)

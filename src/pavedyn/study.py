@@ -24,6 +24,9 @@ KMH = 1.0 / 3.6
 
 Integrator = Literal["rk4", "scipy"]
 
+ProgressCallback = Callable[[int, int], None]
+"""``progress(done, total)``, called as passages finish."""
+
 
 @dataclass(frozen=True)
 class Variant:
@@ -106,7 +109,7 @@ def run_passage(system: CoupledSystem, spec: StudySpec, variant: Variant, speed_
             variant=variant.name,
             time=t_fail,
         )
-    return PassageResult.from_raw(
+    result = PassageResult.from_raw(
         raw,
         variant=variant.name,
         speed_kmh=speed_kmh,
@@ -114,6 +117,16 @@ def run_passage(system: CoupledSystem, spec: StudySpec, variant: Variant, speed_
         axle_ids=system.vehicle.axle_ids,
         output_dt=spec.output_dt,
     )
+    overflow = [k for k, v in result.summary.items() if np.isinf(v)]
+    if overflow:
+        raise NumericalBlowUpError(
+            f"passage overflowed (infinite {', '.join(overflow)}): variant {variant.name!r}, "
+            f"speed {speed_kmh:g} km/h; check the parameters",
+            speed_kmh=speed_kmh,
+            variant=variant.name,
+            time=float("nan"),
+        )
+    return result
 
 
 def _run_task(system: CoupledSystem, spec: StudySpec, task: tuple[int, int]) -> PassageResult:
@@ -126,7 +139,7 @@ def run_study(
     spec: StudySpec,
     *,
     executor: Executor | None = None,
-    progress: Callable[[int, int], None] | None = None,
+    progress: ProgressCallback | None = None,
     attrs: dict[str, object] | None = None,
 ) -> StudyResult:
     """All passages of ``spec``; ``progress(done, total)`` is called as passages finish.
@@ -155,10 +168,16 @@ def run_study(
         futures = {executor.submit(_run_task, system, spec, tasks[n]): n for n in order}
         from concurrent.futures import as_completed
 
-        for done, fut in enumerate(as_completed(futures), start=1):
-            results[futures[fut]] = fut.result()
-            if progress:
-                progress(done, total)
+        try:
+            for done, fut in enumerate(as_completed(futures), start=1):
+                results[futures[fut]] = fut.result()
+                if progress:
+                    progress(done, total)
+        except BaseException:
+            # One failed passage fails the study: don't wait for the passages not yet started.
+            for f in futures:
+                f.cancel()
+            raise
     vehicle = system.vehicle
     return StudyResult(
         passages=tuple(r for r in results if r is not None),
@@ -177,6 +196,7 @@ def speeds_range(start: float, stop: float, step: float) -> tuple[float, ...]:
 
 __all__: Sequence[str] = (
     "KMH",
+    "ProgressCallback",
     "StudySpec",
     "Variant",
     "run_passage",
