@@ -37,8 +37,9 @@ def summarise(raw: RawPassage, G: NDArray[np.float64], axle_ids: Sequence[int]) 
     F = -raw.P
     wts = time_weights(raw.t, raw.segment)
     total = wts.sum()
-    mean = (wts[:, None] * F).sum(axis=0) / total
-    std = np.sqrt(np.maximum((wts[:, None] * (F - mean) ** 2).sum(axis=0) / total, 0.0))
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow shows as inf, refused by the study
+        mean = (wts[:, None] * F).sum(axis=0) / total
+        std = np.sqrt(np.maximum((wts[:, None] * (F - mean) ** 2).sum(axis=0) / total, 0.0))
     i_max = int(np.argmax(raw.w_mid))
     out: dict[str, float] = {
         "w_max_mm": float(raw.w_mid[i_max] * 1e3),
@@ -65,15 +66,35 @@ def decimate(raw: RawPassage, output_dt: float) -> NDArray[np.int64]:
     return np.unique(np.concatenate([idx, [raw.t.size - 1]]))
 
 
+def resample(
+    raw: RawPassage, output_dt: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Time histories on the output grid t_k = k·``output_dt`` [s], 0 ≤ t_k ≤ the passage's end,
+    by linear interpolation between integration steps: (t, w_mid, P, r). Extremes are never taken
+    from these (they come from every step, :func:`summarise`)."""
+    n = int(np.floor(raw.t[-1] / output_dt + 1e-9)) + 1
+    t = np.arange(n, dtype=np.float64) * output_dt
+
+    def on_grid(y: NDArray[np.float64]) -> NDArray[np.float64]:
+        if y.ndim == 1:
+            return np.interp(t, raw.t, y)
+        out = np.empty((n, y.shape[1]))
+        for j in range(y.shape[1]):
+            out[:, j] = np.interp(t, raw.t, y[:, j])
+        return out
+
+    return t, on_grid(raw.w_mid), on_grid(raw.P), on_grid(raw.r)
+
+
 @dataclass(frozen=True)
 class PassageResult:
-    """One passage: summary values and a decimated time history.
+    """One passage: summary values and its time history on the output grid (:func:`resample`).
 
     Attributes:
         variant: name of the vehicle's initial state.
         speed_kmh: speed [km/h].
         summary: summary values (see the module's docstring for names and units).
-        t: output times [s].
+        t: output times [s], k·output_dt.
         x_front: position of the first axle [m].
         w_mid: mid-slab deflection [m], downwards positive.
         F: contact forces [N], compression negative, shape (n_t, n_axles).
@@ -100,16 +121,16 @@ class PassageResult:
         axle_ids: Sequence[int],
         output_dt: float,
     ) -> PassageResult:
-        keep = decimate(raw, output_dt)
+        t, w_mid, P, r = resample(raw, output_dt)
         return cls(
             variant=variant,
             speed_kmh=float(speed_kmh),
             summary=summarise(raw, G, axle_ids),
-            t=raw.t[keep],
-            x_front=raw.t[keep] * raw.schedule.speed,
-            w_mid=raw.w_mid[keep],
-            F=-raw.P[keep],
-            r=raw.r[keep],
+            t=t,
+            x_front=t * raw.schedule.speed,
+            w_mid=w_mid,
+            F=-P,
+            r=r,
         )
 
 
@@ -153,26 +174,25 @@ class StudyResult:
         return pd.DataFrame(rows)
 
     def to_xarray(self) -> xr.Dataset:
-        """Time histories as one dataset over (variant, speed_kmh, sample); passages shorter than the
-        longest are padded with NaN. Units are attributes."""
+        """Time histories as one dataset over (variant, speed_kmh, time): the output grid k·output_dt
+        shared by every passage, each padded with NaN after its end. Units are attributes."""
         import xarray as xr
 
         variants, speeds = self.variants, self.speeds_kmh
-        n = max(p.t.size for p in self.passages)
+        longest = max(self.passages, key=lambda p: p.t.size)
+        n = longest.t.size
         shape = (len(variants), len(speeds), n)
-        t = np.full(shape, np.nan)
         x = np.full(shape, np.nan)
         w = np.full(shape, np.nan)
         F = np.full((*shape, len(self.axle_ids)), np.nan)
         r = np.full((*shape, len(self.dof_names)), np.nan)
         for p in self.passages:
             i, k, m = variants.index(p.variant), speeds.index(p.speed_kmh), p.t.size
-            t[i, k, :m], x[i, k, :m], w[i, k, :m] = p.t, p.x_front, p.w_mid
+            x[i, k, :m], w[i, k, :m] = p.x_front, p.w_mid
             F[i, k, :m], r[i, k, :m] = p.F, p.r
-        dims = ("variant", "speed_kmh", "sample")
+        dims = ("variant", "speed_kmh", "time")
         ds = xr.Dataset(
             {
-                "t": (dims, t, {"units": "s", "long_name": "time"}),
                 "x_front": (dims, x, {"units": "m", "long_name": "position of the first axle"}),
                 "w_mid": (
                     dims,
@@ -189,7 +209,12 @@ class StudyResult:
             },
             coords={
                 "variant": list(variants),
-                "speed_kmh": ("speed_kmh", np.asarray(speeds), {"units": "km/h"}),
+                "speed_kmh": ("speed_kmh", np.asarray(speeds), {"units": "km/h", "long_name": "speed"}),
+                "time": (
+                    "time",
+                    longest.t,
+                    {"units": "s", "long_name": "time since the first axle entered the slab"},
+                ),
                 "axle": list(self.axle_ids),
                 "dof": list(self.dof_names),
             },
