@@ -1,48 +1,88 @@
-"""The command line: ``pavedyn run``, ``pavedyn validate``, ``pavedyn presets``.
+"""The command line: ``pavedyn run``, ``validate``, ``init``, ``presets``.
 
 Exit codes: 0 success; 2 bad input or usage (the message names the key and the value); 1 failure
-while computing (e.g. a passage that diverged). Nothing is written on failure.
+while computing (e.g. a passage that diverged); 130 interrupted. Nothing is written on failure.
+
+Errors are handled once, in :class:`_Group`: a command raises :class:`PavedynError` and the group prints
+its message without a traceback, so a new command needs only its registration (``main.add_command``).
 """
 
 from __future__ import annotations
 
+import os
+import signal
 import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from concurrent.futures import Executor, ProcessPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
+from types import FrameType
 from typing import Any
 
 import click
 
 from pavedyn._version import __version__
-from pavedyn.errors import PavedynError
+from pavedyn.errors import InputError, PavedynError
+from pavedyn.study import ProgressCallback
 
 DEFAULT_OUT = "runs/<case name>"
-EXIT_OK, EXIT_FAILURE, EXIT_INPUT = 0, 1, 2
+EXIT_OK, EXIT_FAILURE, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
-def _fail(err: PavedynError) -> None:
-    click.echo(f"error: {err}", err=True)
-    sys.exit(err.exit_code)
+class _Group(click.Group):
+    """Turns pavedyn's errors into a message and an exit code, never a traceback."""
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except PavedynError as err:
+            click.echo(f"error: {err}", err=True)
+            ctx.exit(err.exit_code)
+        except KeyboardInterrupt:
+            click.echo("interrupted: nothing was written", err=True)
+            ctx.exit(EXIT_INTERRUPTED)
+        except OSError as err:
+            click.echo(f"error: {err}", err=True)
+            ctx.exit(EXIT_FAILURE)
+        except (click.exceptions.Exit, click.ClickException, click.Abort):
+            raise
+        except Exception as err:
+            if os.environ.get("PAVEDYN_DEBUG"):
+                raise
+            click.echo(
+                f"internal error (a bug in pavedyn, please report it): {type(err).__name__}: {err}\n"
+                "rerun with PAVEDYN_DEBUG=1 for the traceback",
+                err=True,
+            )
+            ctx.exit(EXIT_FAILURE)
 
 
 @contextmanager
-def _progress(total: int, quiet: bool) -> Iterator[Callable[[int, int], None] | None]:
+def _progress(total: int, quiet: bool) -> Iterator[ProgressCallback | None]:
     """A progress bar over passages on a terminal; nothing when quiet or not a terminal."""
     if quiet or not sys.stderr.isatty():
         yield None
         return
+    from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
-    with Progress("passages", BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), transient=True) as bar:
+    with Progress(
+        "passages",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        transient=True,
+        console=Console(stderr=True),
+    ) as bar:
         task = bar.add_task("run", total=total)
         yield lambda done, _total: bar.update(task, completed=done)
 
 
 @contextmanager
 def _executor(jobs: int) -> Iterator[Executor | None]:
+    """Passages in ``jobs`` processes (None: in this process). Any concurrent.futures-style executor
+    serves :func:`pavedyn.study.run_study` the same way."""
     if jobs <= 1:
         yield None
         return
@@ -52,7 +92,11 @@ def _executor(jobs: int) -> Iterator[Executor | None]:
         yield ex
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+def _terminate(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt  # so that a killed run removes its temporary output like Ctrl-C does
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="pavedyn")
 def main() -> None:
     """pavedyn: a road vehicle crossing concrete pavement slabs.
@@ -73,55 +117,49 @@ def main() -> None:
 @click.option("--overwrite", is_flag=True, help="Replace a non-empty output directory.")
 @click.option("--jobs", type=click.IntRange(min=1), default=1, show_default=True, help="Parallel processes.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar and no tables on stdout.")
-@click.option("--no-figures", is_flag=True, help="Skip the figures.")
+@click.option("--no-figures", is_flag=True, help="Skip the figures (the report then has tables only).")
 def run(case: str, out: Path | None, overwrite: bool, jobs: int, quiet: bool, no_figures: bool) -> None:
     """Run CASE: a bundled case by name (`paper`) or a case file (TOML).
 
-    Writes summary.csv, histories.nc, case.resolved.toml, run.json and figures/ into the output directory.
+    Writes summary.csv, histories.nc, case.resolved.toml, run.json, figures/ and report.html into the
+    output directory, all at once when the run is complete.
     """
     from pavedyn.io.case import load_case
     from pavedyn.io.output import check_target, write_study
-    from pavedyn.study import run_study
+    from pavedyn.report import case_overview
 
     t0 = time.perf_counter()
-    try:
-        loaded = load_case(case)
-        out_dir = out if out is not None else Path("runs") / loaded.name
-        check_target(out_dir, overwrite)
-        system = loaded.system()
-        spec = loaded.study()
-        t1 = time.perf_counter()
-        with _progress(len(spec.tasks), quiet) as progress, _executor(jobs) as ex:
-            result = run_study(
-                system,
-                spec,
-                executor=ex,
-                progress=progress,
-                attrs={"case": loaded.name, "integrator": spec.integrator, "dt_s": spec.dt},
-            )
-        t2 = time.perf_counter()
-        extra: dict[str, Callable[[Path], None]] = {}
-        comparison = None
-        if loaded.name == "paper":
-            from pavedyn.compare import compare, paper_reported
+    loaded = load_case(case)
+    out_dir = out if out is not None else Path("runs") / loaded.name
+    check_target(out_dir, overwrite)
+    spec = loaded.study()
+    signal.signal(signal.SIGTERM, _terminate)
+    t1 = time.perf_counter()
+    with _progress(len(spec.tasks), quiet) as progress, _executor(jobs) as ex:
+        result = loaded.run(executor=ex, progress=progress)
+    t2 = time.perf_counter()
+    comparison = None
+    if loaded.name == "paper":
+        from pavedyn.compare import compare, paper_reported
 
-            comparison = compare(result.summary(), paper_reported())
-            extra["paper_comparison.csv"] = lambda p: comparison.to_csv(p, index=False, float_format="%.6g")
-        timings = {"setup": t1 - t0, "compute": t2 - t1}
-        write_study(
-            result,
-            out_dir,
-            resolved_case=loaded.resolved,
-            case_name=loaded.name,
-            command=["pavedyn", *sys.argv[1:]],
-            timings=timings,
-            overwrite=overwrite,
-            figures=not no_figures,
-            extra_tables=extra,
-        )
-    except PavedynError as err:
-        _fail(err)
-        return
+        comparison = compare(result.summary(), paper_reported())
+    opts = loaded.model.output
+    write_study(
+        result,
+        out_dir,
+        resolved_case=loaded.resolved,
+        case_name=loaded.name,
+        command=["pavedyn", *sys.argv[1:]],
+        timings={"setup": t1 - t0, "compute": t2 - t1},
+        overwrite=overwrite,
+        figures=opts.figures and not no_figures,
+        histories=opts.histories,
+        report=opts.report,
+        passage_speeds_kmh=opts.passage_speeds_kmh,
+        case_overview=case_overview(loaded),
+        comparison=comparison,
+        metadata={"jobs": jobs},
+    )
     if not quiet:
         _print_summary(result.summary(), comparison)
         click.echo(
@@ -167,18 +205,38 @@ def validate(case: str) -> None:
     from pavedyn.integrators import check_rk4_step
     from pavedyn.io.case import load_case
 
-    try:
-        loaded = load_case(case)
-        system = loaded.system()
-        spec = loaded.study()
-        limit = check_rk4_step(system, spec.dt) if spec.integrator == "rk4" else None
-    except PavedynError as err:
-        _fail(err)
-        return
+    loaded = load_case(case)
+    spec = loaded.study()
     msg = f"{case}: valid ({len(spec.variants)} variant(s) × {len(spec.speeds_kmh)} speed(s)"
-    if limit is not None:
+    if spec.integrator == "rk4":
+        limit = check_rk4_step(loaded.system(), spec.dt)  # passed in load_case: this gives the limit
         msg += f"; RK4 step {spec.dt:g} s, stability limit {limit:.3g} s"
     click.echo(msg + ")")
+
+
+@main.command()
+@click.argument("file", type=click.Path(path_type=Path))
+@click.option(
+    "--preset",
+    "preset_names",
+    multiple=True,
+    metavar="NAME",
+    help="A preset from `pavedyn presets` (NAME or SECTION.NAME; repeatable). "
+    "Default: the paper's case (tatra815-assumed, paper).",
+)
+@click.option("--overwrite", is_flag=True, help="Replace FILE if it exists.")
+def init(file: Path, preset_names: tuple[str, ...], overwrite: bool) -> None:
+    """Write a commented starter case to FILE (every key listed, with its unit and source)."""
+    from pavedyn.io.case import parse_case
+    from pavedyn.io.starter import starter_case
+
+    if file.exists() and not overwrite:
+        raise InputError(f"{str(file)!r} exists; pass --overwrite to replace it")
+    command = " ".join(["pavedyn init", *(f"--preset {n}" for n in preset_names), file.name])
+    text = starter_case(list(preset_names), command=command)
+    parse_case(text, source=str(file))  # a starter that does not validate is a bug, never written
+    file.write_text(text, encoding="utf-8")
+    click.echo(f"wrote {file}; check it with `pavedyn validate {file}`")
 
 
 @main.command()

@@ -14,15 +14,20 @@ import platform
 import shutil
 import sys
 import tempfile
+import time
 from collections.abc import Callable, Iterator
+from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import tomli_w
 
 from pavedyn._version import __version__
 from pavedyn.errors import InputError
 from pavedyn.results import StudyResult
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 SUMMARY_FLOAT_FORMAT = "%.10g"
 
@@ -63,7 +68,8 @@ def write_summary(result: StudyResult, path: Path) -> None:
 
 
 def write_histories(result: StudyResult, path: Path) -> None:
-    """Time histories as NetCDF-4 (compressed), variant × speed × sample."""
+    """Time histories as NetCDF-4 through xarray (compressed, float32): variant × speed × time on the
+    output grid k·output_dt, units as attributes."""
     ds = result.to_xarray()
     encoding = {name: {"zlib": True, "complevel": 4, "dtype": "float32"} for name in ds.data_vars}
     ds.to_netcdf(path, engine="h5netcdf", encoding=encoding)
@@ -87,6 +93,7 @@ def run_metadata(command: list[str], timings: dict[str, float], extra: dict[str,
         "numpy": numpy.__version__,
         "scipy": scipy.__version__,
         "numba": numba.__version__,
+        "started_utc": datetime.now(UTC).isoformat(timespec="seconds"),
         "command": command,
         "timings_s": timings,
         **extra,
@@ -97,19 +104,28 @@ def write_json(data: dict[str, Any], path: Path) -> None:
     path.write_text(json.dumps(data, indent=2, default=str) + "\n", encoding="utf-8")
 
 
-def save_figure(fig: Any, stem: Path) -> list[Path]:
+def save_figure(fig: Any, stem: Path) -> tuple[Path, Path]:
     """Save a matplotlib figure as PNG and SVG next to each other; closes it."""
     import matplotlib.pyplot as plt
 
-    paths = [stem.with_suffix(".png"), stem.with_suffix(".svg")]
-    fig.savefig(paths[0], dpi=120)
-    fig.savefig(paths[1])
+    png, svg = stem.with_suffix(".png"), stem.with_suffix(".svg")
+    fig.savefig(png, dpi=120)
+    fig.savefig(svg, metadata={"Date": None})
     plt.close(fig)
-    return paths
+    return png, svg
 
 
-def write_figures(result: StudyResult, folder: Path, speed_kmh: float | None = None) -> list[Path]:
-    """The paper's Figs. 4–11 (one file per variant) and the time courses at one speed."""
+def _nearest_speeds(available: tuple[float, ...], wanted: list[float] | None) -> list[float]:
+    wanted = [60.0] if not wanted else wanted
+    picked = [min(available, key=lambda s: abs(s - w)) for w in wanted]
+    return list(dict.fromkeys(picked))
+
+
+def write_figures(
+    result: StudyResult, folder: Path, passage_speeds_kmh: list[float] | None = None
+) -> list[tuple[str, Path]]:
+    """The paper's Figs. 4–11 (one file per variant) and the time courses at the speeds nearest to
+    ``passage_speeds_kmh`` (default: 60 km/h), PNG and SVG; returns (caption, PNG path) of each."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -117,15 +133,19 @@ def write_figures(result: StudyResult, folder: Path, speed_kmh: float | None = N
 
     folder.mkdir(exist_ok=True)
     summary = result.summary()
-    paths: list[Path] = []
+    out: list[tuple[str, Path]] = []
     for v in result.variants:
-        paths += save_figure(plotting.study_figure(summary, v, result.axle_ids), folder / f"speed_{v}")
-    speeds = result.speeds_kmh
-    at = speed_kmh if speed_kmh is not None else min(speeds, key=lambda s: abs(s - 60.0))
-    for v in result.variants:
-        p = result.passage(v, at)
-        paths += save_figure(plotting.passage_figure(p, result.axle_ids), folder / f"passage_{v}_{at:g}kmh")
-    return paths
+        fig = plotting.study_figure(summary, v, result.axle_ids)
+        png, _ = save_figure(fig, folder / f"speed_{v}")
+        out.append(
+            (f"Variant {v}: maximal mid-slab deflection and contact-force dispersion against speed", png)
+        )
+    for at in _nearest_speeds(result.speeds_kmh, passage_speeds_kmh):
+        for v in result.variants:
+            fig = plotting.passage_figure(result.passage(v, at), result.axle_ids)
+            png, _ = save_figure(fig, folder / f"passage_{v}_{at:g}kmh")
+            out.append((f"Variant {v} at {at:g} km/h: time courses of the passage", png))
+    return out
 
 
 def write_study(
@@ -138,18 +158,46 @@ def write_study(
     timings: dict[str, float],
     overwrite: bool = False,
     figures: bool = True,
+    histories: bool = True,
+    report: bool = True,
+    passage_speeds_kmh: list[float] | None = None,
+    case_overview: list[tuple[str, Any]] | None = None,
+    comparison: pd.DataFrame | None = None,
     extra_tables: dict[str, Callable[[Path], None]] | None = None,
+    metadata: dict[str, Any] | None = None,
 ) -> Path:
-    """Write summary.csv, histories.nc, case.resolved.toml, run.json and figures into ``out``."""
+    """Write summary.csv, histories.nc, case.resolved.toml, run.json, figures/ and report.html into
+    ``out``, all or nothing (:func:`staged_directory`). ``comparison`` is written as
+    paper_comparison.csv and shown in the report."""
+    t0 = time.perf_counter()
     with staged_directory(out, overwrite) as tmp:
         write_summary(result, tmp / "summary.csv")
-        write_histories(result, tmp / "histories.nc")
-        write_resolved_case(
-            resolved_case, tmp / "case.resolved.toml", f"case {case_name!r} with presets resolved"
-        )
+        if histories:
+            write_histories(result, tmp / "histories.nc")
+        header = f"case {case_name!r} with presets resolved"
+        write_resolved_case(resolved_case, tmp / "case.resolved.toml", header)
+        if comparison is not None:
+            comparison.to_csv(tmp / "paper_comparison.csv", index=False, float_format="%.6g")
         for name, writer in (extra_tables or {}).items():
             writer(tmp / name)
-        if figures:
-            write_figures(result, tmp / "figures")
-        write_json(run_metadata(command, timings, {"case": case_name, **result.attrs}), tmp / "run.json")
+        pngs = write_figures(result, tmp / "figures", passage_speeds_kmh) if figures else []
+        meta = run_metadata(command, timings, {"case": case_name, **(metadata or {}), **result.attrs})
+        if report:
+            from pavedyn.report import Figure, build_report
+
+            files = sorted(str(p.relative_to(tmp)) for p in tmp.rglob("*") if p.is_file())
+            meta["timings_s"] = {**timings, "write": time.perf_counter() - t0}
+            text = build_report(
+                case_name=case_name,
+                summary=result.summary(),
+                case_overview=case_overview or [],
+                metadata=meta,
+                resolved_case_toml=(tmp / "case.resolved.toml").read_text(encoding="utf-8"),
+                figures=[Figure(caption, png.read_bytes()) for caption, png in pngs],
+                comparison=comparison,
+                files=[*files, "run.json"],
+            )
+            (tmp / "report.html").write_text(text, encoding="utf-8")
+        meta["timings_s"] = {**timings, "write": time.perf_counter() - t0}
+        write_json(meta, tmp / "run.json")
     return out
