@@ -1,0 +1,65 @@
+"""The Python API: the README's example runs, and the objects it returns."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pavedyn
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def _readme_example() -> str:
+    text = README.read_text(encoding="utf-8")
+    section = text.split("## Python API", 1)[1]
+    match = re.search(r"```python\n(.*?)```", section, re.S)
+    assert match, "no python example under '## Python API' in README.md"
+    return match.group(1)
+
+
+def test_readme_example_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    monkeypatch.chdir(tmp_path)
+    ns: dict[str, object] = {}
+    exec(compile(_readme_example(), str(README), "exec"), ns)
+    summary = ns["summary"]
+    # Golden values: the paper case (tatra815-assumed) at 80 km/h, variant b, as `pavedyn run paper`
+    # computes them; 1e-6 relative is round-off, far below any change of the model.
+    row = summary[(summary.variant == "b") & (summary.speed_kmh == 80.0)].iloc[0]
+    assert row["w_max_mm"] == pytest.approx(0.075961, rel=1e-4)
+    w = ns["w"]
+    assert float(w.max()) * 1e3 == pytest.approx(row["w_max_mm"], rel=1e-2)  # resampled vs every step
+    assert (tmp_path / "dF3.png").stat().st_size > 0
+    out = tmp_path / "runs" / "paper-two-speeds"
+    assert {"summary.csv", "histories.nc", "report.html", "run.json"} <= {p.name for p in out.iterdir()}
+
+
+def test_result_objects(tmp_path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.axes import Axes
+
+    case = pavedyn.load_case("paper").with_values({"study.speeds_kmh": [60.0], "study.dt": 2e-4})
+    result = pavedyn.run(case)
+    assert isinstance(result, pavedyn.StudyResult)
+    assert list(result.summary()["variant"]) == ["a", "b"]
+    ds = result.to_xarray()
+    assert ds["w_mid"].dims == ("variant", "speed_kmh", "time")
+    assert ds["F"].attrs["units"] == "N" and ds["time"].attrs["units"] == "s"
+    np.testing.assert_allclose(np.diff(ds["time"].values), 1e-3, rtol=1e-9)
+    assert isinstance(result.plot_summary("w_max_mm"), Axes)
+    assert isinstance(result.plot_passage("a", 60.0, "F4"), Axes)
+
+
+def test_load_case_errors_list_every_problem() -> None:
+    case = pavedyn.load_case("paper")
+    with pytest.raises(pavedyn.CaseError) as err:
+        case.with_values({"slab.nu": 0.6, "study.dt": -1.0})
+    assert [p.split(" ")[0] for p in err.value.problems] == ["slab.nu", "study.dt"]
