@@ -63,3 +63,14 @@ def test_load_case_errors_list_every_problem() -> None:
     with pytest.raises(pavedyn.CaseError) as err:
         case.with_values({"slab.nu": 0.6, "study.dt": -1.0})
     assert [p.split(" ")[0] for p in err.value.problems] == ["slab.nu", "study.dt"]
+
+
+def test_any_concurrent_futures_executor_runs_the_study() -> None:
+    """The study only submits work to an executor: a thread pool (as a cluster's executor would)
+    gives the same summary as running in this process."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    case = pavedyn.load_case("paper").with_values({"study.speeds_kmh": [50.0, 90.0], "study.dt": 2e-4})
+    with ThreadPoolExecutor(max_workers=2) as ex:
+        pooled = case.run(executor=ex).summary()
+    assert pooled.equals(case.run().summary())

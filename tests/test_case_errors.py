@@ -132,6 +132,7 @@ BAD: list[tuple[str, Callable[[dict[str, Any]], None] | str, list[str]]] = [
         _set("study.variants.1.name", "rest"),
         ["study.variants[1].name = 'rest'", "duplicate"],
     ),
+    ("section-not-a-table", _set("vehicle", 3.0), ["vehicle = 3.0: must be a table"]),
     ("output-type", _set("output.figures", "yes"), ["output.figures = 'yes'"]),
     ("tatra-geometry", _tatra, ["vehicle.c = 5", "a + b"]),
     (
@@ -149,12 +150,9 @@ def _write_case(folder: Path, edit: Callable[[dict[str, Any]], None] | str) -> P
     else:
         case = copy.deepcopy(BASE)
         edit(case)
-        if (
-            "study" in case
-            and case["study"].get("variants")
-            and case["vehicle"].get("model") == "moving_force"
-        ):
-            case["study"].pop("variants")
+        vehicle = case.get("vehicle")
+        if isinstance(vehicle, dict) and vehicle.get("model") == "moving_force":
+            case["study"].pop("variants")  # no dofs: its variants are its own problem, not this test's
         path.write_text(tomli_w.dumps(case), encoding="utf-8")
     return path
 

@@ -556,7 +556,9 @@ def _format_errors(err: ValidationError, data: dict[str, Any], skip_missing: set
             vehicle = data.get("vehicle")
             model = vehicle.get("model") if isinstance(vehicle, dict) else None
             valid_models = ", ".join(VEHICLE_MODELS)
-            if model is None:
+            if not isinstance(vehicle, dict):
+                problems.append(f"vehicle = {_fmt(vehicle)}: must be a table")
+            elif model is None:
                 problems.append(f"vehicle.model: missing key (the vehicle model: {valid_models})")
             else:
                 near = _nearest(str(model), list(VEHICLE_MODELS))
