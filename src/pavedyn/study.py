@@ -25,6 +25,9 @@ KMH = 1.0 / 3.6
 
 Integrator = Literal["rk4", "scipy"]
 
+ProgressCallback = Callable[[int, int], None]
+"""``progress(done, total)``, called as passages finish."""
+
 
 @dataclass(frozen=True)
 class Variant:
@@ -118,6 +121,15 @@ def run_passage(system: CoupledSystem, spec: StudySpec, variant: Variant, speed_
         axle_ids=system.vehicle.axle_ids,
         output_dt=spec.output_dt,
     )
+    overflow = [k for k, v in result.summary.items() if np.isinf(v)]
+    if overflow:
+        raise NumericalBlowUpError(
+            f"passage overflowed (infinite {', '.join(overflow)}): variant {variant.name!r}, "
+            f"speed {speed_kmh:g} km/h; check the parameters",
+            speed_kmh=speed_kmh,
+            variant=variant.name,
+            time=float("nan"),
+        )
     if spec.quasi_static:
         w_qs = float(quasi_static_passage(system, speed, spec.dt).w_mid.max())
         result.summary["w_qs_max_mm"] = w_qs * 1e3
@@ -135,7 +147,7 @@ def run_study(
     spec: StudySpec,
     *,
     executor: Executor | None = None,
-    progress: Callable[[int, int], None] | None = None,
+    progress: ProgressCallback | None = None,
     attrs: dict[str, object] | None = None,
 ) -> StudyResult:
     """All passages of ``spec``; ``progress(done, total)`` is called as passages finish.
@@ -164,10 +176,16 @@ def run_study(
         futures = {executor.submit(_run_task, system, spec, tasks[n]): n for n in order}
         from concurrent.futures import as_completed
 
-        for done, fut in enumerate(as_completed(futures), start=1):
-            results[futures[fut]] = fut.result()
-            if progress:
-                progress(done, total)
+        try:
+            for done, fut in enumerate(as_completed(futures), start=1):
+                results[futures[fut]] = fut.result()
+                if progress:
+                    progress(done, total)
+        except BaseException:
+            # One failed passage fails the study: don't wait for the passages not yet started.
+            for f in futures:
+                f.cancel()
+            raise
     vehicle = system.vehicle
     return StudyResult(
         passages=tuple(r for r in results if r is not None),
@@ -186,6 +204,7 @@ def speeds_range(start: float, stop: float, step: float) -> tuple[float, ...]:
 
 __all__: Sequence[str] = (
     "KMH",
+    "ProgressCallback",
     "StudySpec",
     "Variant",
     "run_passage",
