@@ -17,6 +17,7 @@ from typing import Any
 import click
 
 from pavedyn._version import __version__
+from pavedyn.calibration.command import calibrate as calibrate_command
 from pavedyn.errors import PavedynError
 
 DEFAULT_OUT = "runs/<case name>"
@@ -198,6 +199,8 @@ def presets() -> None:
             click.echo("    values: " + ", ".join(f"{n} {s}" for s, n in sorted(counts.items())))
     click.echo("bundled cases: " + ", ".join(sorted(bundled_cases())))
 
+
+main.add_command(calibrate_command, name="calibrate")
 
 if __name__ == "__main__":  # pragma: no cover
     main()

@@ -1,0 +1,330 @@
+"""Bounded nonlinear least squares from several seeded starts, and the identifiability of the optimum.
+
+The residuals are extremes over a grid of speeds: continuous in the parameters but kinked wherever the
+speed of an extreme jumps from one grid point to another, and slightly rough where a peak falls between
+time steps. So the Jacobian is taken by forward differences with a deliberately large step (a few per cent
+of each parameter's transformed range, :attr:`FitOptions.diff_step`), its columns evaluated in parallel
+through an executor, and the trust-region reflective method of :func:`scipy.optimize.least_squares`
+(``method="trf"``), which handles the bounds, takes it from there. Starts: the case's own values, then a
+Latin hypercube over the bounds.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import least_squares
+from scipy.stats import qmc
+
+from pavedyn.calibration.problem import Evaluation, Problem
+
+Progress = Callable[[dict[str, Any]], None]
+"""Called with an event dict: ``{"event": "start" | "eval" | "done", "start": i, ...}``."""
+
+
+def _evaluate(problem: Problem, z: NDArray[np.float64]) -> Evaluation:
+    return problem.evaluate(z)
+
+
+class _Objective:
+    """Residuals and forward-difference Jacobian of one start, with a cache of evaluated points."""
+
+    def __init__(self, problem: Problem, executor: Executor | None, start: int, progress: Progress | None):
+        self.problem = problem
+        self.executor = executor
+        self.start = start
+        self.progress = progress
+        self.cache: dict[bytes, Evaluation] = {}
+        self.nfev = 0
+        self.best: Evaluation | None = None
+
+    def _many(self, zs: list[NDArray[np.float64]]) -> list[Evaluation]:
+        todo = [z for z in zs if z.tobytes() not in self.cache]
+        if self.executor is None or len(todo) < 2:
+            done = [self.problem.evaluate(z) for z in todo]
+        else:
+            done = list(self.executor.map(_evaluate, [self.problem] * len(todo), todo))
+        for z, ev in zip(todo, done, strict=True):
+            self.cache[z.tobytes()] = ev
+        return [self.cache[z.tobytes()] for z in zs]
+
+    def fun(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
+        ev = self._many([np.array(z, dtype=float)])[0]
+        self.nfev += 1
+        cost = 0.5 * float(ev.residuals @ ev.residuals)
+        if self.best is None or cost < 0.5 * float(self.best.residuals @ self.best.residuals):
+            self.best = ev
+        if self.progress:
+            rel = self.problem.value_residuals(ev)
+            self.progress(
+                {
+                    "event": "eval",
+                    "start": self.start,
+                    "nfev": self.nfev,
+                    "cost": cost,
+                    "max_rel": float(np.nanmax(np.abs(rel))) if np.isfinite(rel).any() else np.inf,
+                    "failed": ev.failed,
+                }
+            )
+        return ev.residuals
+
+    def jac(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
+        return jacobian(self.problem, np.asarray(z, dtype=float), self._many)
+
+
+def jacobian(
+    problem: Problem,
+    z: NDArray[np.float64],
+    evaluate_many: Callable[[list[NDArray[np.float64]]], list[Evaluation]] | None = None,
+) -> NDArray[np.float64]:
+    """Forward-difference Jacobian ∂residuals/∂z, step ``diff_step`` of the unit range (backward where a
+    forward step would leave the box), columns evaluated together through ``evaluate_many``."""
+    h = problem.options.diff_step
+    many = evaluate_many or (lambda zs: [problem.evaluate(x) for x in zs])
+    steps = np.where(z + h <= 1.0, h, -h)
+    points = [np.array(z, dtype=float)]
+    for i in range(z.size):
+        p = np.array(z, dtype=float)
+        p[i] += steps[i]
+        points.append(p)
+    evs = many(points)
+    f0 = evs[0].residuals
+    return np.column_stack([(ev.residuals - f0) / s for ev, s in zip(evs[1:], steps, strict=True)])
+
+
+@dataclass(frozen=True)
+class StartResult:
+    """One start of the fit.
+
+    Attributes:
+        index: number of the start (0: the case's own values).
+        z0, z: initial and final unit coordinates.
+        values: final parameter values (SI).
+        cost: ½·Σ residual².
+        max_rel: largest relative residual of a target's value.
+        reached: whether max_rel is within the tolerance.
+        nfev: residual evaluations.
+        status, message: those of :func:`scipy.optimize.least_squares`.
+        evaluation: the targets at the final point.
+    """
+
+    index: int
+    z0: NDArray[np.float64]
+    z: NDArray[np.float64]
+    values: NDArray[np.float64]
+    cost: float
+    max_rel: float
+    reached: bool
+    nfev: int
+    status: int
+    message: str
+    evaluation: Evaluation
+
+
+@dataclass(frozen=True)
+class Identifiability:
+    """What the targets can tell apart, from the SVD of the Jacobian J = U·S·Vᵀ at the optimum (in unit
+    coordinates, residual units).
+
+    With every residual uncertain by σ, moving the parameters by δz along the right singular vector v_k
+    changes the residuals by s_k·|δz| in norm; the approximate standard deviation of z_i is
+    σ·sqrt(Σ_k (V_ik / s_k)²).
+
+    Attributes:
+        names: parameter names.
+        singular_values: s_k, largest first.
+        vectors: right singular vectors, column k belongs to s_k, rows are parameters.
+        sensitivity: norm of each Jacobian column, |∂r/∂z_i|.
+        std_z: approximate standard deviation of each z_i (inf where a singular value is 0).
+        std_rel: the same as a relative standard deviation of the parameter (log parameters: exp(std of
+            ln p) - 1; linear ones: std / value).
+        sigma: the σ used.
+        pinned: z_i pinned within ``pin_z`` of its unit range.
+        weak: indices k of directions that a move of ``weak_z`` of the unit box changes by less than σ.
+    """
+
+    names: tuple[str, ...]
+    singular_values: NDArray[np.float64]
+    vectors: NDArray[np.float64]
+    sensitivity: NDArray[np.float64]
+    std_z: NDArray[np.float64]
+    std_rel: NDArray[np.float64]
+    sigma: float
+    pinned: NDArray[np.bool_]
+    weak: tuple[int, ...]
+    pin_z: float
+    weak_z: float
+
+    def combination(self, k: int, threshold: float = 0.2) -> str:
+        """Direction k as a readable combination of unit coordinates, e.g. ``+0.71·z(k1) -0.70·z(b1)``."""
+        v = self.vectors[:, k]
+        v = v * np.sign(v[np.argmax(np.abs(v))])
+        order = np.argsort(-np.abs(v))
+        terms = [f"{v[i]:+.2f}·z({self.names[i]})" for i in order if abs(v[i]) >= threshold]
+        return " ".join(terms)
+
+
+def identifiability(
+    problem: Problem,
+    J: NDArray[np.float64],
+    values: NDArray[np.float64],
+    *,
+    sigma: float | None = None,
+    pin_z: float = 0.1,
+    weak_z: float = 0.25,
+) -> Identifiability:
+    """Identifiability summary of the Jacobian J (residuals × unit coordinates) at parameter values."""
+    sig = float(sigma if sigma is not None else (problem.options.sigma or problem.options.tolerance))
+    _, s, Vt = np.linalg.svd(J, full_matrices=True)
+    n = J.shape[1]
+    s_full = np.zeros(n)
+    s_full[: s.size] = s
+    V = Vt.T
+    with np.errstate(divide="ignore"):
+        inv = np.where(s_full > 0.0, 1.0 / np.where(s_full > 0, s_full, 1.0), np.inf)
+    std_z = sig * np.sqrt(np.sum((V * inv[None, :]) ** 2, axis=1))
+    std_z = np.where(np.isnan(std_z), np.inf, std_z)
+    span = problem.space.span()
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        std_rel = np.where(problem.space.log, np.expm1(std_z * span), std_z * span / np.abs(values))
+    weak = tuple(int(k) for k in range(n) if s_full[k] * weak_z < sig)
+    return Identifiability(
+        names=problem.space.names,
+        singular_values=s_full,
+        vectors=V,
+        sensitivity=np.linalg.norm(J, axis=0),
+        std_z=std_z,
+        std_rel=std_rel,
+        sigma=sig,
+        pinned=std_z <= pin_z,
+        weak=weak,
+        pin_z=pin_z,
+        weak_z=weak_z,
+    )
+
+
+@dataclass(frozen=True)
+class CalibrationResult:
+    """The outcome of :func:`calibrate`.
+
+    Attributes:
+        problem: what was fitted.
+        starts: every start, in order.
+        best: index of the start with the lowest cost.
+        jacobian: the Jacobian at the best point.
+        identifiability: its summary.
+    """
+
+    problem: Problem
+    starts: tuple[StartResult, ...]
+    best: int
+    jacobian: NDArray[np.float64]
+    identifiability: Identifiability
+
+    @property
+    def best_start(self) -> StartResult:
+        return self.starts[self.best]
+
+    def spread(self) -> dict[str, dict[str, float]]:
+        """Per parameter, over the starts that reached the tolerance: min, max, and (max - min)/best."""
+        reached = [s for s in self.starts if s.reached]
+        out: dict[str, dict[str, float]] = {}
+        best = self.best_start.values
+        for i, name in enumerate(self.problem.space.names):
+            vals = np.array([s.values[i] for s in reached]) if reached else np.array([np.nan])
+            out[name] = {
+                "best": float(best[i]),
+                "min": float(np.min(vals)),
+                "max": float(np.max(vals)),
+                "rel_spread": float((np.max(vals) - np.min(vals)) / abs(best[i])) if best[i] else np.nan,
+                "n": float(len(reached)),
+            }
+        return out
+
+
+def start_points(problem: Problem) -> list[NDArray[np.float64]]:
+    """Start 0 from the case's values (clipped into the bounds), the others a seeded Latin hypercube."""
+    opts = problem.options
+    z0 = problem.space.to_unit(problem.space.values_in_case(problem.resolved))
+    points = [z0]
+    if opts.starts > 1:
+        lhs = qmc.LatinHypercube(d=problem.space.size, seed=opts.seed).random(opts.starts - 1)
+        points.extend(np.asarray(p, dtype=float) for p in lhs)
+    return points
+
+
+def fit_start(
+    problem: Problem,
+    z0: NDArray[np.float64],
+    index: int = 0,
+    *,
+    executor: Executor | None = None,
+    progress: Progress | None = None,
+) -> StartResult:
+    """One bounded least-squares fit from unit coordinates z0."""
+    obj = _Objective(problem, executor, index, progress)
+    if progress:
+        progress({"event": "start", "start": index, "z0": z0})
+    sol = least_squares(
+        obj.fun,
+        np.clip(z0, 0.0, 1.0),
+        jac=obj.jac,
+        bounds=(0.0, 1.0),
+        method="trf",
+        x_scale=1.0,
+        ftol=1e-10,
+        xtol=1e-8,
+        gtol=1e-10,
+        max_nfev=problem.options.max_nfev,
+    )
+    # least_squares returns its last accepted point; the best point seen is never worse.
+    ev = obj.cache.get(np.asarray(sol.x, dtype=float).tobytes()) or problem.evaluate(sol.x)
+    if obj.best is not None and obj.best.residuals @ obj.best.residuals < ev.residuals @ ev.residuals:
+        ev = obj.best
+    rel = problem.value_residuals(ev)
+    max_rel = float(np.nanmax(np.abs(rel))) if np.isfinite(rel).any() else np.inf
+    result = StartResult(
+        index=index,
+        z0=np.asarray(z0, dtype=float),
+        z=ev.z,
+        values=problem.space.to_values(ev.z),
+        cost=0.5 * float(ev.residuals @ ev.residuals),
+        max_rel=max_rel,
+        reached=bool(max_rel <= problem.options.tolerance),
+        nfev=obj.nfev,
+        status=int(sol.status),
+        message=str(sol.message),
+        evaluation=ev,
+    )
+    if progress:
+        progress({"event": "done", "start": index, "cost": result.cost, "max_rel": max_rel})
+    return result
+
+
+def calibrate(
+    problem: Problem,
+    *,
+    executor: Executor | None = None,
+    progress: Progress | None = None,
+) -> CalibrationResult:
+    """Fit from every start; Jacobian and identifiability at the best point."""
+    starts = tuple(
+        fit_start(problem, z0, i, executor=executor, progress=progress)
+        for i, z0 in enumerate(start_points(problem))
+    )
+    best = int(np.argmin([s.cost for s in starts]))
+    z = starts[best].z
+
+    def many(zs: list[NDArray[np.float64]]) -> list[Evaluation]:
+        if executor is None:
+            return [problem.evaluate(x) for x in zs]
+        return list(executor.map(_evaluate, [problem] * len(zs), zs))
+
+    J = jacobian(problem, z, many)
+    ident = identifiability(problem, J, starts[best].values)
+    return CalibrationResult(problem, starts, best, J, ident)
