@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from concurrent.futures import Executor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -248,9 +248,15 @@ class CalibrationResult:
 
 
 def start_points(problem: Problem) -> list[NDArray[np.float64]]:
-    """Start 0 from the case's values (clipped into the bounds), the others a seeded Latin hypercube."""
+    """Start 0 from the parameters' ``initial`` values or else the case's (clipped into the bounds), the
+    others a seeded Latin hypercube."""
     opts = problem.options
-    z0 = problem.space.to_unit(problem.space.values_in_case(problem.resolved))
+    case_values = problem.space.values_in_case(problem.resolved)
+    initial = [
+        s.initial if s.initial is not None else v
+        for s, v in zip(problem.space.specs, case_values, strict=True)
+    ]
+    z0 = problem.space.to_unit(np.array(initial))
     points = [z0]
     if opts.starts > 1:
         lhs = qmc.LatinHypercube(d=problem.space.size, seed=opts.seed).random(opts.starts - 1)
@@ -318,6 +324,15 @@ def calibrate(
         for i, z0 in enumerate(start_points(problem))
     )
     best = int(np.argmin([s.cost for s in starts]))
+    if problem.options.polish_nfev > 0:
+        opts = problem.options.model_copy(
+            update={"diff_step": problem.options.polish_diff_step, "max_nfev": problem.options.polish_nfev}
+        )
+        polished = fit_start(
+            replace(problem, options=opts), starts[best].z, len(starts), executor=executor, progress=progress
+        )
+        starts = (*starts, polished)
+        best = int(np.argmin([s.cost for s in starts]))
     z = starts[best].z
 
     def many(zs: list[NDArray[np.float64]]) -> list[Evaluation]:

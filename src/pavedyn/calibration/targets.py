@@ -63,13 +63,16 @@ class FitOptions(_Strict):
     Attributes:
         dt: RK4 step used while fitting [s]; None keeps the case's step. A step beyond the stability
             limit of a trial point is reduced to half that limit for that point.
-        starts: number of starts; the first from the case's own values (clipped into the bounds), the
-            others from a Latin hypercube over the bounds.
+        starts: number of starts; the first from each parameter's ``initial`` value, or the case's own
+            value where it has none (clipped into the bounds), the others from a Latin hypercube.
         seed: seed of the Latin hypercube.
         diff_step: forward-difference step of the Jacobian, as a fraction of each parameter's
             transformed range [0, 1]. Large on purpose: the extremes over the speed grid are kinked
             functions of the parameters, and a step of a few per cent of the range averages over kinks.
         max_nfev: most residual evaluations per start (Jacobian columns not counted).
+        polish_nfev: when > 0, the best start is continued for at most this many evaluations with the
+            smaller step ``polish_diff_step`` (near the optimum the kinks matter less than the bias of
+            a large step); reported as one more start.
         tolerance: a start "reaches the tolerance" when every value target's relative residual is
             within it; the spread of the parameters is reported over those starts.
         sigma: uncertainty assumed for each residual (in residual units) in the identifiability
@@ -83,6 +86,8 @@ class FitOptions(_Strict):
     seed: int = 0
     diff_step: Annotated[float, Field(gt=0.0, le=0.25)] = 0.02
     max_nfev: Annotated[int, Field(ge=1)] = 40
+    polish_nfev: Annotated[int, Field(ge=0)] = 0
+    polish_diff_step: Annotated[float, Field(gt=0.0, le=0.25)] = 0.005
     tolerance: Positive = 0.01
     sigma: Positive | None = None
     speed_softness: Positive = 0.05
@@ -97,6 +102,7 @@ class ParameterSpec(_Strict):
     lower: Finite
     upper: Finite
     scale: Literal["log", "linear"] = "log"
+    initial: Finite | None = None
     rationale: str = ""
 
     @model_validator(mode="after")
@@ -112,6 +118,8 @@ class ParameterSpec(_Strict):
             raise ValueError(f"lower = {self.lower} must be below upper = {self.upper}")
         if self.scale == "log" and self.lower <= 0.0:
             raise ValueError(f"scale = 'log' needs lower > 0, got {self.lower}")
+        if self.initial is not None and not self.lower <= self.initial <= self.upper:
+            raise ValueError(f"initial = {self.initial} lies outside [{self.lower}, {self.upper}]")
         return self
 
     def keys(self) -> dict[str, float]:
