@@ -261,7 +261,9 @@ def test_cli_calibrate_writes_its_outputs(tmp_path) -> None:  # type: ignore[no-
     case = tmp_path / "two.toml"
     case.write_text(TWO_FORCES, encoding="utf-8")
     targets = tmp_path / "targets.toml"
-    targets.write_text(TWO_FORCES_TARGETS.replace("max_nfev = 20", "max_nfev = 3"), encoding="utf-8")
+    targets.write_text(
+        TWO_FORCES_TARGETS.replace("max_nfev = 20", "max_nfev = 3\npolish_nfev = 2"), encoding="utf-8"
+    )
     out = tmp_path / "out"
     res = CliRunner().invoke(main, ["calibrate", str(case), "--targets", str(targets), "--out", str(out)])
     assert res.exit_code == 0, res.output
@@ -271,3 +273,6 @@ def test_cli_calibrate_writes_its_outputs(tmp_path) -> None:  # type: ignore[no-
         assert (out / name).is_file(), name
     res = CliRunner().invoke(main, ["calibrate", str(case), "--targets", str(targets), "--out", str(out)])
     assert res.exit_code == 2
+    starts = (out / "starts.csv").read_text(encoding="utf-8").splitlines()
+    assert len(starts) == 3  # header, the start, its polish
+    assert "polish of start 0" in (out / "report.md").read_text(encoding="utf-8")

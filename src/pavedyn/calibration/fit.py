@@ -111,6 +111,7 @@ class StartResult:
         nfev: residual evaluations.
         status, message: those of :func:`scipy.optimize.least_squares`.
         evaluation: the targets at the final point.
+        polished_from: for the polish, the index of the start it continues; None for a start.
     """
 
     index: int
@@ -124,6 +125,7 @@ class StartResult:
     status: int
     message: str
     evaluation: Evaluation
+    polished_from: int | None = None
 
 
 @dataclass(frozen=True)
@@ -331,7 +333,7 @@ def calibrate(
         polished = fit_start(
             replace(problem, options=opts), starts[best].z, len(starts), executor=executor, progress=progress
         )
-        starts = (*starts, polished)
+        starts = (*starts, replace(polished, polished_from=best))
         best = int(np.argmin([s.cost for s in starts]))
     z = starts[best].z
 

@@ -106,6 +106,7 @@ def write_calibration(
     start_rows = []
     for s in result.starts:
         row: dict[str, Any] = {"start": s.index, "cost": s.cost, "max_rel": s.max_rel, "reached": s.reached}
+        row["polished_from"] = s.polished_from if s.polished_from is not None else ""
         row.update({f"{n}_0": float(v) for n, v in zip(names, p.space.to_values(s.z0), strict=True)})
         row.update({n: float(v) for n, v in zip(names, s.values, strict=True)})
         row.update({"nfev": s.nfev, "status": s.status})
@@ -148,6 +149,12 @@ def report(result: CalibrationResult, elapsed_s: float, command: list[str]) -> s
         f"Best start {best.index}: cost {best.cost:.4g}, largest relative residual of a target value "
         f"{100 * best.max_rel:.3g} %; {n_reached} of {len(result.starts)} starts reached the tolerance "
         f"({100 * p.options.tolerance:g} %).",
+        "",
+        *[
+            f"Start {s.index} is the polish of start {s.polished_from} (not an independent start)."
+            for s in result.starts
+            if s.polished_from is not None
+        ],
         "",
         "## Identified parameters",
         "",
