@@ -29,10 +29,11 @@ def test_readme_example_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) ->
     ns: dict[str, object] = {}
     exec(compile(_readme_example(), str(README), "exec"), ns)
     summary = ns["summary"]
-    # Golden values: the paper case (tatra815-assumed) at 80 km/h, variant b, as `pavedyn run paper`
-    # computes them; 1e-6 relative is round-off, far below any change of the model.
+    # Golden value: the paper case (tatra815-identified) at 80 km/h, variant b, as `pavedyn run paper`
+    # computed it when the identified preset became the paper's (0.07493479 mm); 1e-5 relative is far
+    # above round-off and far below any change of the model.
     row = summary[(summary.variant == "b") & (summary.speed_kmh == 80.0)].iloc[0]
-    assert row["w_max_mm"] == pytest.approx(0.075961, rel=1e-4)
+    assert row["w_max_mm"] == pytest.approx(0.07493479, rel=1e-5)
     w = ns["w"]
     assert float(w.max()) * 1e3 == pytest.approx(row["w_max_mm"], rel=1e-2)  # resampled vs every step
     assert (tmp_path / "dF3.png").stat().st_size > 0
