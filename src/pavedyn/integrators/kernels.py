@@ -1,120 +1,287 @@
-"""Compiled kernels: the coupled right-hand side and the fixed-step RK4 passage.
+"""Compiled kernels: the coupled equations of motion and the fixed-step RK4 passage.
 
-This module holds the only copy of the coupled equations of motion (MODEL.md §1–3); both the RK4
-kernel and the adaptive ``solve_ivp`` path call :func:`rhs`.
+This module holds the only copy of the coupled equations (MODEL.md §1–3). They are split into the
+pieces every integrator composes:
+
+- :func:`x_factors`: X_m(x) = sin(mπx/lx) and its x-derivative at each axle (one sin and one cos per
+  axle, the higher harmonics by the Chebyshev recurrence);
+- :func:`road_under_axles`: u_j = -w(x_j), u̇_j = -(∂w/∂t + v·∂w/∂x) from the y-contracted modal sums;
+- :func:`member_forces`: member forces s and axle loads P from the vehicle state and the road;
+- :func:`vehicle_rates`: ṙ and M⁻¹·(-Bᵀ·s);
+- :func:`rhs_x` / :func:`rhs`: the full coupled right-hand side (vehicle and slab modes).
+
+:func:`rhs` is the right-hand side of the adaptive ``solve_ivp`` path and of the plain RK4 reference
+kernel; the fast RK4 kernel calls :func:`rhs_x` with x-factors advanced by rotation; the modal
+integrator (:mod:`pavedyn.integrators.modal`) propagates the slab modes exactly and uses
+:func:`road_under_axles`, :func:`member_forces` and :func:`vehicle_rates` for the rest.
 
 State layout: ``y = [r (n), ṙ (n), q (M·N), q̇ (M·N)]`` with ``q`` stored row-major as (M, N).
 Vehicle arrays (``veh``): mass⁻¹, B, k, b, friction, ḋc, member_axle, tyre_of_axle, G, offsets.
 Slab arrays (``slab``): kx (M,), Yc (n_axles, N) = Y_n(y_track of each axle), ω² (M, N),
-1/modal mass (M, N), 2·ω_b (M, N).
+1/modal mass (M, N), 2·ω_b (M, N). The x wave numbers are harmonics, kx[m] = (m+1)·kx[0].
 """
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
+
+# error_model="numpy": a division that could raise (Python's model) costs more than the rest of the
+# right-hand side, and no division here can be by zero (ḋc > 0, step h > 0).
+_jit = njit(cache=True, error_model="numpy")
+
+# Observation statistics accumulated in the kernels, per quantity (w_mid, then each axle load):
+# [max, min, ∫(f - f_ref) dt, ∫(f - f_ref)² dt] with trapezoid weights inside each segment.
+N_STAT = 4
+
+# Steps between exact re-evaluations of the rotated x-factors (bounds the drift of the rotation to
+# a few hundred round-offs).
+RESYNC_STEPS = 256
 
 
-@njit(cache=True)
-def rhs(t, y, eps, v, veh, slab, friction_tanh, dy, P, ws):
-    """Write ẏ into ``dy`` and the axle loads P_j (downwards positive) [N] into ``P``.
+@_jit
+def chebyshev_row(s1, c1, k1, M, X, dX, j):
+    """X[j, m] = sin((m+1)θ), dX[j, m] = (m+1)·k1·cos((m+1)θ), from s1 = sin θ, c1 = cos θ."""
+    sp, cp = 0.0, 1.0
+    sm, cm = s1, c1
+    two_c = 2.0 * c1
+    for m in range(M):
+        X[j, m] = sm
+        dX[j, m] = (m + 1) * k1 * cm
+        sn = two_c * sm - sp
+        cn = two_c * cm - cp
+        sp, cp = sm, cm
+        sm, cm = sn, cn
 
-    ``eps[j]`` is 1.0 while axle j is on the slab, else 0.0 (constant over an integration segment).
-    ``ws`` is scratch of length ≥ n_axles·(2·M + 2) + n_members.
-    """
-    minv, B, k, b, fric, fdc, member_axle, tyre_of_axle, G, offsets = veh
-    kx, Yc, omega2, inv_mass, damp = slab
-    n = minv.size
-    nm = k.size
-    na = G.size
+
+@_jit
+def x_factors(t, v, kx, offsets, X, dX, sc):
+    """X_m(x_j) and ∂X_m/∂x at x_j = v·t - offset_j for every axle; ``sc[j] = (sin, cos)`` of the
+    fundamental is kept for rotation."""
+    na = offsets.size
     M = kx.size
+    for j in range(na):
+        th = kx[0] * (v * t - offsets[j])
+        s1 = np.sin(th)
+        c1 = np.cos(th)
+        sc[j, 0] = s1
+        sc[j, 1] = c1
+        chebyshev_row(s1, c1, kx[0], M, X, dX, j)
+
+
+@_jit
+def rotate_x_factors(sc_from, cd, sd, kx, X, dX, sc_to):
+    """x-factors at x + δ from the fundamental's (sin, cos) at x: a rotation by (cos, sin)(kx₀·δ)."""
+    M = kx.size
+    for j in range(sc_from.shape[0]):
+        s0 = sc_from[j, 0]
+        c0 = sc_from[j, 1]
+        s1 = s0 * cd + c0 * sd
+        c1 = c0 * cd - s0 * sd
+        sc_to[j, 0] = s1
+        sc_to[j, 1] = c1
+        chebyshev_row(s1, c1, kx[0], M, X, dX, j)
+
+
+def pack_vehicle(vehicle_arrays: tuple[Any, ...]) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """The kernels' vehicle ``(fv, iv)`` from :attr:`pavedyn.coupling.CoupledSystem.vehicle_arrays`.
+
+    Two flat arrays instead of a tuple of ten: every array taken out of a tuple inside a compiled
+    loop costs an atomic reference count, which here cost more than the arithmetic. B is stored
+    sparse, by rows (for d = B·r) and by columns (for Bᵀ·s): a member touches two or three dofs.
+
+    ``iv = [n, nm, na, nnz, member_axle (nm), tyre_of_axle (na), row_ptr (nm+1), row_col (nnz),
+    col_ptr (n+1), col_row (nnz)]``;
+    ``fv = [mass⁻¹ (n), k (nm), b (nm), friction (nm), ḋc (nm), G (na), offsets (na),
+    row_val (nnz), col_val (nnz)]``.
+    """
+    minv, B, k, b, fric, fdc, member_axle, tyre_of_axle, G, offsets = vehicle_arrays
+    B = np.asarray(B, dtype=np.float64)
+    nm, n = B.shape
+    rows, cols = np.nonzero(B)
+    row_ptr = np.searchsorted(rows, np.arange(nm + 1))
+    order = np.lexsort((rows, cols))
+    col_ptr = np.searchsorted(cols[order], np.arange(n + 1))
+    na = len(G)
+    iv = np.concatenate(
+        [[n, nm, na, rows.size], member_axle, tyre_of_axle, row_ptr, cols, col_ptr, rows[order]]
+    ).astype(np.int64)
+    fv = np.concatenate(
+        [minv, k, b, fric, fdc, G, offsets, B[rows, cols], B[rows[order], cols[order]]]
+    ).astype(np.float64)
+    return fv, iv
+
+
+@_jit
+def road_under_axles(X, dX, A, Ad, v, eps, u, ud):
+    """Road surface under each axle (MODEL.md §3): u_j = -w(x_j), u̇_j = -(∂w/∂t + v·∂w/∂x) on the
+    slab, 0 on rigid ground. ``A[j, m] = Σ_n Y_n(y_j)·q_mn``, ``Ad[j, m]`` the same with q̇."""
+    M = X.shape[1]
+    for j in range(eps.size):
+        if eps[j] == 0.0:
+            u[j] = 0.0
+            ud[j] = 0.0
+            continue
+        w = 0.0
+        wd = 0.0
+        for m in range(M):
+            w += X[j, m] * A[j, m]
+            wd += X[j, m] * Ad[j, m] + v * dX[j, m] * A[j, m]
+        u[j] = -w
+        ud[j] = -wd
+
+
+@_jit
+def member_forces(y, u, ud, fv, iv, friction_tanh, s, P):
+    """Member forces ``s`` (tension positive) [N] and axle loads ``P`` (downwards positive) [N] for
+    the vehicle state ``y[:2n] = [r, ṙ]`` on the road ``u``, ``u̇`` (MODEL.md §1):
+    d = B·r − u_c, s = k·d + b·ḋ + f·clip(ḋ/ḋc, −1, 1) (or tanh), P = G − s_tyre."""
+    n = iv[0]
+    nm = iv[1]
+    na = iv[2]
+    i_ma = 4
+    i_ta = i_ma + nm
+    i_rp = i_ta + na
+    i_rc = i_rp + nm + 1
+    f_k = n
+    f_b = f_k + nm
+    f_f = f_b + nm
+    f_dc = f_f + nm
+    f_G = f_dc + nm
+    f_rv = f_G + 2 * na
+    for i in range(nm):
+        d = 0.0
+        dd = 0.0
+        for p in range(iv[i_rp + i], iv[i_rp + i + 1]):
+            c = iv[i_rc + p]
+            d += fv[f_rv + p] * y[c]
+            dd += fv[f_rv + p] * y[n + c]
+        ja = iv[i_ma + i]
+        if ja >= 0:
+            d -= u[ja]
+            dd -= ud[ja]
+        f = fv[f_k + i] * d + fv[f_b + i] * dd
+        fr = fv[f_f + i]
+        if fr != 0.0:
+            z = dd / fv[f_dc + i]
+            if friction_tanh:
+                f += fr * np.tanh(z)
+            else:
+                f += fr * min(1.0, max(-1.0, z))
+        s[i] = f
+    for j in range(na):
+        it = iv[i_ta + j]
+        P[j] = fv[f_G + j] - s[it] if it >= 0 else fv[f_G + j]
+
+
+@_jit
+def vehicle_rates(y, s, fv, iv, dy):
+    """dy[:n] = ṙ, dy[n:2n] = r̈ = M⁻¹·(−Bᵀ·s) (MODEL.md §1)."""
+    n = iv[0]
+    nm = iv[1]
+    na = iv[2]
+    nnz = iv[3]
+    i_cp = 4 + 2 * nm + na + 1 + nnz
+    i_cr = i_cp + n + 1
+    f_cv = n + 4 * nm + 2 * na + nnz
+    for l in range(n):  # noqa: E741
+        dy[l] = y[n + l]
+        acc = 0.0
+        for p in range(iv[i_cp + l], iv[i_cp + l + 1]):
+            acc -= fv[f_cv + p] * s[iv[i_cr + p]]
+        dy[n + l] = acc * fv[l]
+
+
+def vehicle_offsets(veh: tuple[NDArray[np.float64], NDArray[np.int64]]) -> NDArray[np.float64]:
+    """Axle offsets [m] from a packed vehicle."""
+    fv, iv = veh
+    n, nm, na = int(iv[0]), int(iv[1]), int(iv[2])
+    return fv[n + 4 * nm + na : n + 4 * nm + 2 * na]
+
+
+@_jit
+def scratch_size(n_axles, n_members, M):
+    return n_axles * (2 * M + 2) + n_members
+
+
+@_jit
+def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, dy, P, A, Ad, u, ud, s):
+    """The coupled right-hand side with the x-factors ``X``, ``dX`` (n_axles, M) of the axles'
+    current positions given; writes ẏ into ``dy`` and the axle loads [N] into ``P``.
+
+    ``eps[j]`` is 1.0 while axle j is on the slab, else 0.0. Scratch: ``A``, ``Ad`` (n_axles, M),
+    ``u``, ``ud`` (n_axles,), ``s`` (n_members,).
+    """
+    n = iv[0]
+    na = eps.size
+    M = omega2.shape[0]
     N = omega2.shape[1]
     MN = M * N
     o_q = 2 * n
     o_qd = o_q + MN
 
-    X = ws[: na * M].reshape((na, M))
-    dX = ws[na * M : 2 * na * M].reshape((na, M))
-    u = ws[2 * na * M : 2 * na * M + na]
-    ud = ws[2 * na * M + na : 2 * na * M + 2 * na]
-    s = ws[2 * na * M + 2 * na : 2 * na * M + 2 * na + nm]
-
-    # Road surface under each axle: u = -w on the slab, 0 on rigid ground; u̇ = -(∂w/∂t + v·∂w/∂x).
     for j in range(na):
-        u[j] = 0.0
-        ud[j] = 0.0
         if eps[j] == 0.0:
             continue
-        xj = v * t - offsets[j]
-        w = 0.0
-        wd = 0.0
         for m in range(M):
-            sm = np.sin(kx[m] * xj)
-            cm = kx[m] * np.cos(kx[m] * xj)
-            X[j, m] = sm
-            dX[j, m] = cm
             a = 0.0
             ad = 0.0
             for nn in range(N):
                 a += y[o_q + m * N + nn] * Yc[j, nn]
                 ad += y[o_qd + m * N + nn] * Yc[j, nn]
-            w += sm * a
-            wd += sm * ad + v * cm * a
-        u[j] = -w
-        ud[j] = -wd
+            A[j, m] = a
+            Ad[j, m] = ad
+    road_under_axles(X, dX, A, Ad, v, eps, u, ud)
+    member_forces(y, u, ud, fv, iv, friction_tanh, s, P)
+    vehicle_rates(y, s, fv, iv, dy)
 
-    # Member forces, tension positive.
-    for i in range(nm):
-        d = 0.0
-        dd = 0.0
-        for l in range(n):  # noqa: E741
-            d += B[i, l] * y[l]
-            dd += B[i, l] * y[n + l]
-        ja = member_axle[i]
-        if ja >= 0:
-            d -= u[ja]
-            dd -= ud[ja]
-        f = k[i] * d + b[i] * dd
-        if fric[i] != 0.0:
-            z = dd / fdc[i]
-            if friction_tanh:
-                f += fric[i] * np.tanh(z)
-            else:
-                f += fric[i] * min(1.0, max(-1.0, z))
-        s[i] = f
-
-    # Vehicle: M·r̈ = -Bᵀ·s.
-    for l in range(n):  # noqa: E741
-        dy[l] = y[n + l]
-        acc = 0.0
-        for i in range(nm):
-            acc -= B[i, l] * s[i]
-        dy[n + l] = acc * minv[l]
-
-    for j in range(na):
-        it = tyre_of_axle[j]
-        P[j] = G[j] - s[it] if it >= 0 else G[j]
-
-    # Slab modes: q̈ = Σ_j ε_j·P_j·φ(x_j, y_j)/m - 2ω_b·q̇ - ω²·q.
+    # Slab modes (MODEL.md §2): q̈ = Σ_j ε_j·P_j·X_m(x_j)·Y_n(y_j)/m_mn − 2ω_b·q̇ − ω²·q.
     for m in range(M):
         for nn in range(N):
             idx = m * N + nn
-            qv = y[o_q + idx]
-            qdv = y[o_qd + idx]
-            force = 0.0
-            for j in range(na):
-                if eps[j] != 0.0:
-                    force += P[j] * X[j, m] * Yc[j, nn]
-            dy[o_q + idx] = qdv
-            dy[o_qd + idx] = force * inv_mass[m, nn] - damp[m, nn] * qdv - omega2[m, nn] * qv
+            dy[o_q + idx] = y[o_qd + idx]
+            dy[o_qd + idx] = -damp[m, nn] * y[o_qd + idx] - omega2[m, nn] * y[o_q + idx]
+    for j in range(na):
+        if eps[j] == 0.0:
+            continue
+        for m in range(M):
+            a = P[j] * X[j, m]
+            for nn in range(N):
+                dy[o_qd + m * N + nn] += a * Yc[j, nn] * inv_mass[m, nn]
 
 
-@njit(cache=True)
-def scratch_size(n_axles, n_members, M):
-    return n_axles * (2 * M + 2) + n_members
+@_jit
+def rhs(t, y, eps, v, veh, slab, friction_tanh, dy, P, ws):
+    """Write ẏ at time ``t`` [s] into ``dy`` and the axle loads P_j (downwards positive) [N] into ``P``.
+
+    ``veh`` is the pair of :func:`pack_vehicle`, ``slab`` the tuple of
+    :attr:`pavedyn.coupling.CoupledSystem.slab_arrays`. ``eps[j]`` is 1.0 while axle j is on the
+    slab, else 0.0 (constant over an integration segment). ``ws``: scratch of length ≥
+    :func:`scratch_size`.
+    """
+    fv, iv = veh
+    kx, Yc, omega2, inv_mass, damp = slab
+    n = iv[0]
+    nm = iv[1]
+    na = iv[2]
+    M = kx.size
+    offsets = fv[n + 4 * nm + na : n + 4 * nm + 2 * na]
+    X = np.empty((na, M))
+    dX = np.empty((na, M))
+    sc = np.empty((na, 2))
+    x_factors(t, v, kx, offsets, X, dX, sc)
+    A = ws[: na * M].reshape((na, M))
+    Ad = ws[na * M : 2 * na * M].reshape((na, M))
+    u = ws[2 * na * M : 2 * na * M + na]
+    ud = ws[2 * na * M + na : 2 * na * M + 2 * na]
+    s = ws[2 * na * M + 2 * na : 2 * na * M + 2 * na + nm]
+    rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, dy, P, A, Ad, u, ud, s)
 
 
-@njit(cache=True)
+@_jit
 def _mid_deflection(y, o_q, Xmid, Ymid):
     M = Xmid.size
     N = Ymid.size
@@ -127,20 +294,219 @@ def _mid_deflection(y, o_q, Xmid, Ymid):
     return w
 
 
-@njit(cache=True)
-def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, friction_tanh):
+@_jit
+def n_observations(seg_steps, obs_every):
+    """Observations kept: every ``obs_every``-th grid point of each segment and both its ends."""
+    total = 0
+    for sgi in range(seg_steps.size):
+        total += (seg_steps[sgi] - 1) // obs_every + 2
+    return total
+
+
+@_jit
+def accumulate(stat, i, f, ref, weight):
+    """Running max, min and trapezoid-weighted sums of ``f - ref`` and its square."""
+    if f > stat[i, 0]:
+        stat[i, 0] = f
+    if f < stat[i, 1]:
+        stat[i, 1] = f
+    g = f - ref
+    stat[i, 2] += weight * g
+    stat[i, 3] += weight * g * g
+
+
+@_jit
+def new_stats(n_quantities):
+    stat = np.zeros((n_quantities, N_STAT))
+    for i in range(n_quantities):
+        stat[i, 0] = -np.inf
+        stat[i, 1] = np.inf
+    return stat
+
+
+@_jit
+def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, friction_tanh, obs_every, ref):
     """Fixed-step RK4 over the segments ``[breaks[s], breaks[s+1]]`` with ``seg_steps[s]`` steps each.
 
-    Steps land on every break (entry and exit of each axle), so no load switches inside a step.
-    Observations are taken at every grid point of every segment, including both ends of each segment
-    (the left and right limits at a break).
+    Steps land on every break (entry and exit of each axle), so no load switches inside a step. The
+    x-factors are advanced by rotation (exactly re-evaluated every :data:`RESYNC_STEPS` steps).
 
-    Returns (t, w_mid, P, r, segment, status): ``status`` is -1 on success, else the index of the
-    first observation at which the state stopped being finite.
+    Every grid point of every segment, both ends included (the left and right limits at a break),
+    enters the statistics ``stat`` (rows: w_mid, then each axle load; columns see :data:`N_STAT`;
+    ``ref`` holds the reference subtracted in the sums, one per row); every ``obs_every``-th grid point
+    and the segment ends are stored as observations.
+
+    Returns (t, w_mid, P, r, segment, stat, status): ``status`` is -1 on success, else the index of
+    the stored observation at which the state stopped being finite (the last one stored).
     """
-    n = veh[0].size
-    na = veh[8].size
-    nm = veh[2].size
+    fv, iv = veh
+    kx, Yc, omega2, inv_mass, damp = slab
+    n = iv[0]
+    nm = iv[1]
+    na = iv[2]
+    offsets = fv[n + 4 * nm + na : n + 4 * nm + 2 * na].copy()
+    M = kx.size
+    ny = y0.size
+    o_q = 2 * n
+    n_obs = n_observations(seg_steps, obs_every)
+    t_out = np.empty(n_obs)
+    w_out = np.empty(n_obs)
+    P_out = np.empty((n_obs, na))
+    r_out = np.empty((n_obs, n))
+    seg_out = np.empty(n_obs, dtype=np.int64)
+    stat = new_stats(na + 1)
+
+    y = y0.copy()
+    yt = np.empty(ny)
+    k1 = np.empty(ny)
+    k2 = np.empty(ny)
+    k3 = np.empty(ny)
+    k4 = np.empty(ny)
+    P = np.empty(na)
+    Pt = np.empty(na)
+    A = np.zeros((na, M))
+    Ad = np.zeros((na, M))
+    u = np.empty(na)
+    ud = np.empty(na)
+    s = np.empty(nm)
+    X0 = np.empty((na, M))
+    dX0 = np.empty((na, M))
+    Xh = np.empty((na, M))
+    dXh = np.empty((na, M))
+    X1 = np.empty((na, M))
+    dX1 = np.empty((na, M))
+    sc0 = np.empty((na, 2))
+    sch = np.empty((na, 2))
+    sc1 = np.empty((na, 2))
+    iobs = 0
+    for sgi in range(seg_steps.size):
+        eps = seg_eps[sgi].copy()
+        t0 = breaks[sgi]
+        t1 = breaks[sgi + 1]
+        ns = seg_steps[sgi]
+        h = (t1 - t0) / ns
+        half = 0.5 * kx[0] * v * h
+        cd = np.cos(half)
+        sd = np.sin(half)
+        for i in range(ns + 1):
+            t = t1 if i == ns else t0 + i * h
+            if i % RESYNC_STEPS == 0 or i == ns:
+                x_factors(t, v, kx, offsets, X0, dX0, sc0)
+            else:
+                X0[:, :] = X1
+                dX0[:, :] = dX1
+                sc0[:, :] = sc1
+            rhs_x(
+                y, X0, dX0, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, k1, P, A, Ad, u, ud, s
+            )
+            w = _mid_deflection(y, o_q, Xmid, Ymid)
+            total = w
+            for l in range(ny):  # noqa: E741
+                total += y[l]
+            for j in range(na):
+                total += P[j]
+            finite = np.isfinite(total)
+            weight = 0.5 * h if (i == 0 or i == ns) else h
+            accumulate(stat, 0, w, ref[0], weight)
+            for j in range(na):
+                accumulate(stat, j + 1, P[j], ref[j + 1], weight)
+            if i % obs_every == 0 or i == ns or not finite:
+                t_out[iobs] = t
+                w_out[iobs] = w
+                for j in range(na):
+                    P_out[iobs, j] = P[j]
+                for l in range(n):  # noqa: E741
+                    r_out[iobs, l] = y[l]
+                seg_out[iobs] = sgi
+                if not finite:
+                    return t_out, w_out, P_out, r_out, seg_out, stat, iobs
+                iobs += 1
+            if i == ns:
+                break
+            rotate_x_factors(sc0, cd, sd, kx, Xh, dXh, sch)
+            rotate_x_factors(sch, cd, sd, kx, X1, dX1, sc1)
+            for l in range(ny):  # noqa: E741
+                yt[l] = y[l] + 0.5 * h * k1[l]
+            rhs_x(
+                yt,
+                Xh,
+                dXh,
+                eps,
+                v,
+                fv,
+                iv,
+                Yc,
+                omega2,
+                inv_mass,
+                damp,
+                friction_tanh,
+                k2,
+                Pt,
+                A,
+                Ad,
+                u,
+                ud,
+                s,
+            )
+            for l in range(ny):  # noqa: E741
+                yt[l] = y[l] + 0.5 * h * k2[l]
+            rhs_x(
+                yt,
+                Xh,
+                dXh,
+                eps,
+                v,
+                fv,
+                iv,
+                Yc,
+                omega2,
+                inv_mass,
+                damp,
+                friction_tanh,
+                k3,
+                Pt,
+                A,
+                Ad,
+                u,
+                ud,
+                s,
+            )
+            for l in range(ny):  # noqa: E741
+                yt[l] = y[l] + h * k3[l]
+            rhs_x(
+                yt,
+                X1,
+                dX1,
+                eps,
+                v,
+                fv,
+                iv,
+                Yc,
+                omega2,
+                inv_mass,
+                damp,
+                friction_tanh,
+                k4,
+                Pt,
+                A,
+                Ad,
+                u,
+                ud,
+                s,
+            )
+            for l in range(ny):  # noqa: E741
+                y[l] += h / 6.0 * (k1[l] + 2.0 * k2[l] + 2.0 * k3[l] + k4[l])
+    return t_out, w_out, P_out, r_out, seg_out, stat, -1
+
+
+@_jit
+def passage_rk4_plain(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, friction_tanh):
+    """The straightforward fixed-step RK4 loop (every stage through :func:`rhs`, every grid point
+    stored): the reference the fast kernel is tested against."""
+    iv = veh[1]
+    n = iv[0]
+    nm = iv[1]
+    na = iv[2]
     M = slab[0].size
     ny = y0.size
     o_q = 2 * n
@@ -151,8 +517,6 @@ def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, fricti
     w_out = np.empty(n_obs)
     P_out = np.empty((n_obs, na))
     r_out = np.empty((n_obs, n))
-    seg_out = np.empty(n_obs, dtype=np.int64)
-
     y = y0.copy()
     yt = np.empty(ny)
     k1 = np.empty(ny)
@@ -161,7 +525,7 @@ def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, fricti
     k4 = np.empty(ny)
     P = np.empty(na)
     Pt = np.empty(na)
-    ws = np.empty(scratch_size(na, nm, M))
+    ws = np.zeros(scratch_size(na, nm, M))
     iobs = 0
     for sgi in range(seg_steps.size):
         eps = seg_eps[sgi]
@@ -178,14 +542,6 @@ def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, fricti
                 P_out[iobs, j] = P[j]
             for l in range(n):  # noqa: E741
                 r_out[iobs, l] = y[l]
-            seg_out[iobs] = sgi
-            total = 0.0
-            for l in range(ny):  # noqa: E741
-                total += y[l]
-            for j in range(na):
-                total += P[j]
-            if not np.isfinite(total):
-                return t_out, w_out, P_out, r_out, seg_out, iobs
             iobs += 1
             if i == ns:
                 break
@@ -200,15 +556,16 @@ def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, fricti
             rhs(t + h, yt, eps, v, veh, slab, friction_tanh, k4, Pt, ws)
             for l in range(ny):  # noqa: E741
                 y[l] += h / 6.0 * (k1[l] + 2.0 * k2[l] + 2.0 * k3[l] + k4[l])
-    return t_out, w_out, P_out, r_out, seg_out, -1
+    return t_out, w_out, P_out, r_out
 
 
-@njit(cache=True)
+@_jit
 def observe(ts, Y, eps, v, veh, slab, Xmid, Ymid, friction_tanh):
     """Mid-slab deflection and axle loads at the states ``Y[:, i]`` (shape (ny, n_t)) at times ``ts``."""
-    n = veh[0].size
-    na = veh[8].size
-    nm = veh[2].size
+    iv = veh[1]
+    n = iv[0]
+    nm = iv[1]
+    na = iv[2]
     M = slab[0].size
     ny = Y.shape[0]
     nt = ts.size
@@ -216,7 +573,7 @@ def observe(ts, Y, eps, v, veh, slab, Xmid, Ymid, friction_tanh):
     P_out = np.empty((nt, na))
     dy = np.empty(ny)
     P = np.empty(na)
-    ws = np.empty(scratch_size(na, nm, M))
+    ws = np.zeros(scratch_size(na, nm, M))
     y = np.empty(ny)
     for i in range(nt):
         for l in range(ny):  # noqa: E741

@@ -1,8 +1,10 @@
-"""Integrators of one passage: fixed-step RK4 (the paper's) and adaptive ``solve_ivp`` (a cross-check).
+"""Integrators of one passage: fixed-step RK4 (the paper's), the exact modal propagation (many slab
+modes) and adaptive ``solve_ivp`` (the reference the fast paths are tested against).
 
-Both integrate segment by segment between the instants at which axles enter or leave the slab
+All integrate segment by segment between the instants at which axles enter or leave the slab
 (:func:`pavedyn.coupling.schedule`), so that every load switch and every jump of a tyre damper force
-falls on a segment end, and both call the one right-hand side :func:`pavedyn.integrators.kernels.rhs`.
+falls on a segment end, and all use the one set of coupled equations of
+:mod:`pavedyn.integrators.kernels`.
 """
 
 from __future__ import annotations
@@ -22,8 +24,75 @@ IvpMethod = Literal["RK45", "DOP853", "Radau", "BDF", "LSODA"]
 
 
 @dataclass(frozen=True)
+class PassageStats:
+    """Statistics of a passage over every integration grid point, whatever is stored.
+
+    Extremes are taken at every grid point (both limits at a segment end); mean and standard
+    deviation are time averages over the whole passage with trapezoid weights inside each segment
+    (segments joined at their ends), std = √(⟨f²⟩ − ⟨f⟩²).
+
+    Attributes:
+        duration: length of the passage [s].
+        w_mid_max, w_mid_min, w_mid_mean, w_mid_std: mid-slab deflection [m], downwards positive.
+        P_max, P_min, P_mean, P_std: load of each axle on the road [N], downwards positive,
+            shape (n_axles,). The contact force is F = −P, so max F − min F = P_max − P_min.
+    """
+
+    duration: float
+    w_mid_max: float
+    w_mid_min: float
+    w_mid_mean: float
+    w_mid_std: float
+    P_max: NDArray[np.float64]
+    P_min: NDArray[np.float64]
+    P_mean: NDArray[np.float64]
+    P_std: NDArray[np.float64]
+
+    @classmethod
+    def from_sums(cls, stat: NDArray[np.float64], ref: NDArray[np.float64], duration: float) -> PassageStats:
+        """From kernel sums: rows (w_mid, P_1, …), columns [max, min, ∫(f−ref)dt, ∫(f−ref)²dt]."""
+        shifted = stat[:, 2] / duration
+        mean = ref + shifted
+        std = np.sqrt(np.maximum(stat[:, 3] / duration - shifted**2, 0.0))
+        return cls(
+            duration=float(duration),
+            w_mid_max=float(stat[0, 0]),
+            w_mid_min=float(stat[0, 1]),
+            w_mid_mean=float(mean[0]),
+            w_mid_std=float(std[0]),
+            P_max=stat[1:, 0].copy(),
+            P_min=stat[1:, 1].copy(),
+            P_mean=mean[1:].copy(),
+            P_std=std[1:].copy(),
+        )
+
+    @classmethod
+    def from_observations(
+        cls,
+        t: NDArray[np.float64],
+        w_mid: NDArray[np.float64],
+        P: NDArray[np.float64],
+        segment: NDArray[np.int64],
+    ) -> PassageStats:
+        """From observations at every grid point (as :func:`integrate_ivp` and :func:`integrate_rk4`
+        with ``dt_out=None`` return them)."""
+        f = np.column_stack([w_mid, P])
+        ref = f[0].copy()
+        stat = np.zeros((f.shape[1], kernels.N_STAT))
+        stat[:, 0] = f.max(axis=0)
+        stat[:, 1] = f.min(axis=0)
+        g = f - ref
+        for s in np.unique(segment):
+            sel = segment == s
+            ts = t[sel]
+            stat[:, 2] += np.trapezoid(g[sel], ts, axis=0)
+            stat[:, 3] += np.trapezoid(g[sel] ** 2, ts, axis=0)
+        return cls.from_sums(stat, ref, float(t[-1] - t[0]))
+
+
+@dataclass(frozen=True)
 class RawPassage:
-    """Observations of a passage at every integration grid point.
+    """Observations of a passage.
 
     Attributes:
         t: time [s], shape (n,); a segment end appears twice (left and right limit).
@@ -33,6 +102,9 @@ class RawPassage:
         segment: index of the segment of each observation, shape (n,).
         schedule: the passage's segments.
         failed_at: index of the first non-finite observation, or None.
+        stats: extremes, means and standard deviations over every grid point (None only after a
+            failure); the fast kernels compute them while integrating, so they hold even when the
+            observations are decimated (``dt_out``).
     """
 
     t: NDArray[np.float64]
@@ -42,29 +114,64 @@ class RawPassage:
     segment: NDArray[np.int64]
     schedule: Schedule
     failed_at: int | None = None
+    stats: PassageStats | None = None
 
 
-def integrate_rk4(system: CoupledSystem, speed: float, r0: ArrayLike | None, dt: float) -> RawPassage:
+def _obs_every(dt: float, dt_out: float | None) -> int:
+    """Grid points between stored observations for an output interval ``dt_out`` [s]."""
+    if dt_out is None:
+        return 1
+    if not dt_out > 0.0:
+        raise ValueError(f"dt_out must be positive or None, got {dt_out!r}")
+    return max(1, int(np.floor(dt_out / dt * (1.0 + 1e-12))))
+
+
+def _stat_reference(system: CoupledSystem) -> NDArray[np.float64]:
+    # Sums of squares are taken about the static loads so that std keeps its digits.
+    return np.concatenate([[0.0], system.vehicle.G])
+
+
+def integrate_rk4(
+    system: CoupledSystem,
+    speed: float,
+    r0: ArrayLike | None,
+    dt: float,
+    *,
+    dt_out: float | None = None,
+) -> RawPassage:
     """One passage at ``speed`` [m/s] by fixed-step RK4 with steps of at most ``dt`` [s]; each
-    segment between load switches is cut into equal steps."""
+    segment between load switches is cut into equal steps.
+
+    ``dt_out`` [s]: store an observation every ``floor(dt_out/dt)`` steps and at both ends of each
+    segment (None: every step). ``stats`` always covers every step.
+    """
     sched = system.schedule(speed)
     steps = sched.steps(dt)
     Xmid, Ymid = system.mid_factors
-    t, w, P, r, seg, status = kernels.passage_rk4(
+    ref = _stat_reference(system)
+    t, w, P, r, seg, stat, status = kernels.passage_rk4(
         system.initial_state(r0),
         sched.breaks,
         np.ascontiguousarray(sched.on_slab),
         steps,
         float(speed),
-        system.vehicle_arrays,
+        kernels.pack_vehicle(system.vehicle_arrays),
         system.slab_arrays,
         Xmid,
         Ymid,
         system.friction_law == "tanh",
+        _obs_every(dt, dt_out),
+        ref,
     )
-    failed = None if status < 0 else int(status)
-    end = t.size if failed is None else failed + 1
-    return RawPassage(t[:end], w[:end], P[:end], r[:end], seg[:end], sched, failed)
+    return _raw(t, w, P, r, seg, stat, status, ref, sched)
+
+
+def _raw(t, w, P, r, seg, stat, status, ref, sched: Schedule) -> RawPassage:
+    if status >= 0:
+        end = int(status) + 1
+        return RawPassage(t[:end], w[:end], P[:end], r[:end], seg[:end], sched, int(status), None)
+    stats = PassageStats.from_sums(stat, ref, sched.duration)
+    return RawPassage(t, w, P, r, seg, sched, None, stats)
 
 
 def integrate_ivp(
@@ -83,11 +190,11 @@ def integrate_ivp(
     are taken at the same resolution."""
     sched = system.schedule(speed)
     steps = sched.steps(dt_obs)
-    veh, slab = system.vehicle_arrays, system.slab_arrays
+    veh, slab = kernels.pack_vehicle(system.vehicle_arrays), system.slab_arrays
     Xmid, Ymid = system.mid_factors
     tanh = system.friction_law == "tanh"
     n_axles = system.vehicle.offsets.size
-    ws = np.empty(kernels.scratch_size(n_axles, system.vehicle.k.size, system.basis.M))
+    ws = np.zeros(kernels.scratch_size(n_axles, system.vehicle.k.size, system.basis.M))
     P = np.empty(n_axles)
     y = system.initial_state(r0)
     ts, ws_, Ps, rs, segs = [], [], [], [], []
@@ -122,11 +229,16 @@ def integrate_ivp(
         rs.append(Y[: system.n_dof].T)
         segs.append(np.full(grid.size, s, dtype=np.int64))
         y = sol.y[:, -1].copy()
+    t_all = np.concatenate(ts)
+    w_all = np.concatenate(ws_)
+    P_all = np.concatenate(Ps)
+    seg_all = np.concatenate(segs)
     return RawPassage(
-        np.concatenate(ts),
-        np.concatenate(ws_),
-        np.concatenate(Ps),
+        t_all,
+        w_all,
+        P_all,
         np.concatenate(rs),
-        np.concatenate(segs),
+        seg_all,
         sched,
+        stats=PassageStats.from_observations(t_all, w_all, P_all, seg_all),
     )
