@@ -9,7 +9,7 @@ falls on a segment end, and all use the one set of coupled equations of
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
@@ -18,7 +18,7 @@ from scipy.integrate import solve_ivp
 
 from pavedyn.coupling import CoupledSystem, Schedule
 from pavedyn.errors import ComputationError
-from pavedyn.integrators import kernels
+from pavedyn.integrators import kernels, modal
 
 IvpMethod = Literal["RK45", "DOP853", "Radau", "BDF", "LSODA"]
 
@@ -105,6 +105,8 @@ class RawPassage:
         stats: extremes, means and standard deviations over every grid point (None only after a
             failure); the fast kernels compute them while integrating, so they hold even when the
             observations are decimated (``dt_out``).
+        iterations: for :func:`integrate_modal`, the coupling iterations (total, most in one step,
+            steps that reached ``max_iter``); None for the other integrators.
     """
 
     t: NDArray[np.float64]
@@ -115,6 +117,7 @@ class RawPassage:
     schedule: Schedule
     failed_at: int | None = None
     stats: PassageStats | None = None
+    iterations: tuple[int, int, int] | None = None
 
 
 def _obs_every(dt: float, dt_out: float | None) -> int:
@@ -172,6 +175,66 @@ def _raw(t, w, P, r, seg, stat, status, ref, sched: Schedule) -> RawPassage:
         return RawPassage(t[:end], w[:end], P[:end], r[:end], seg[:end], sched, int(status), None)
     stats = PassageStats.from_sums(stat, ref, sched.duration)
     return RawPassage(t, w, P, r, seg, sched, None, stats)
+
+
+def modal_coefficients(
+    system: CoupledSystem, sched: Schedule, steps: NDArray[np.int64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Per-segment coefficients of :func:`pavedyn.integrators.modal.passage_modal`."""
+    kx, Yc, omega2, inv_mass, damp = system.slab_arrays
+    if not np.all(Yc == Yc[0]):
+        raise ValueError("the modal integrator needs every axle on one wheel path y_track")
+    h = np.diff(sched.breaks) / steps
+    parts = [modal.segment_coefficients(omega2, damp, inv_mass, Yc[0], float(hs)) for hs in h]
+    coefs = np.ascontiguousarray(np.stack([p[0] for p in parts]))
+    contacts = np.ascontiguousarray(np.stack([p[1] for p in parts]))
+    return coefs, contacts
+
+
+def integrate_modal(
+    system: CoupledSystem,
+    speed: float,
+    r0: ArrayLike | None,
+    dt: float,
+    *,
+    dt_out: float | None = None,
+    tol: float = 1e-9,
+    max_iter: int = 20,
+) -> RawPassage:
+    """One passage by exact modal propagation (:mod:`pavedyn.integrators.modal`) with steps of at
+    most ``dt`` [s], landing on every load switch; the step is limited by the vehicle only.
+
+    ``dt_out`` as in :func:`integrate_rk4`. ``tol`` [N]: the coupling iteration of a step stops when
+    no axle load changes by more than ``tol``; ``max_iter`` bounds it (steps that reach it are
+    counted in ``RawPassage.iterations``).
+    """
+    sched = system.schedule(speed)
+    steps = sched.steps(dt)
+    coefs, contacts = modal_coefficients(system, sched, steps)
+    Xmid, Ymid = system.mid_factors
+    ref = _stat_reference(system)
+    kx, Yc = system.slab_arrays[0], system.slab_arrays[1]
+    t, w, P, r, seg, stat, status, iters = modal.passage_modal(
+        system.initial_state(r0),
+        sched.breaks,
+        np.ascontiguousarray(sched.on_slab),
+        steps,
+        float(speed),
+        kernels.pack_vehicle(system.vehicle_arrays),
+        kx,
+        np.ascontiguousarray(Yc[0]),
+        Xmid,
+        Ymid,
+        coefs,
+        contacts,
+        system.friction_law == "tanh",
+        _obs_every(dt, dt_out),
+        ref,
+        float(tol),
+        int(max_iter),
+    )
+    raw = _raw(t, w, P, r, seg, stat, status, ref, sched)
+    return replace(raw, iterations=(int(iters[0]), int(iters[1]), int(iters[2])))
 
 
 def integrate_ivp(

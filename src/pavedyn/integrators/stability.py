@@ -76,3 +76,20 @@ def check_rk4_step(system: CoupledSystem, dt: float) -> float:
             "friction band included); reduce dt"
         )
     return limit
+
+
+def check_modal_step(system: CoupledSystem, dt: float) -> float:
+    """Refuse a step beyond the stability limit of :func:`pavedyn.integrators.passage.integrate_modal`;
+    returns the limit [s].
+
+    The slab modes are propagated exactly (no limit from them, whatever M×N); the vehicle is advanced
+    by RK4, so its eigenvalues on rigid ground (the stiffest support: the slab only softens a tyre)
+    with friction inside its band set the limit.
+    """
+    limit = rk4_step_limit(vehicle_eigenvalues(system))
+    if dt > limit:
+        raise StepTooLargeError(
+            f"time step dt = {dt:g} s exceeds the stability limit {limit:.3g} s of the vehicle "
+            f"{system.vehicle.model.name!r} (friction band included) under RK4; reduce dt"
+        )
+    return limit

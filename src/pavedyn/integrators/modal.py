@@ -1,0 +1,454 @@
+"""Exact modal propagation: an integrator whose step is not limited by the highest slab mode.
+
+Each slab mode is a damped oscillator q̈ + 2ω_b·q̇ + ω²·q = g(t) (MODEL.md §2). Over a step
+[t, t + h] the load g is replaced by its quadratic interpolant through t, t + h/2 and t + h, and the
+oscillator is propagated exactly under it (coefficients precomputed per mode and step length):
+for any ω·h the propagator of the free oscillator has eigenvalues of modulus e^{-ω_b·h} ≤ 1, so the
+slab part is unconditionally stable and no mode needs a small step.
+
+The vehicle (a handful of non-stiff dofs) is advanced by classical RK4 on the road under its axles,
+taken from the slab's propagated state at t + h/2 and t + h. The two are coupled through the axle
+loads P at t + h/2 and t + h, which the slab's forcing needs and the vehicle's step produces: a
+fixed-point iteration on these 2·n_axles numbers per step. Its contraction factor is the tyre's
+stiffness and damping times the contact point's compliance over one step, about
+(k_tyre·h + b_tyre)/(8·√(D·μ)) ~ 10⁻³ here, bounded whatever the number of modes because a plate's
+point impedance 8·√(D·μ) is finite. P(t + h/2) uses the vehicle state by cubic Hermite interpolation
+between the step's ends. The scheme is third order in h (the quadratic load interpolant), exact for
+the free slab, and its step is limited only by the vehicle (:func:`pavedyn.integrators.stability.
+check_modal_step`).
+
+Cost per step: one pass over the M×N modes (update, the y-contractions needed at the next step,
+the mid-slab deflection) and O(M·n_axles) per iteration: each mode shape is X_m(x)·Y_n(y), so the
+contact deflections are Σ_m X_m(x_j)·(Σ_n Y_n·q_mn), and the load enters a mode as Y_n·Σ_j P_j·X_m(x_j).
+All axles must share one wheel path (as :class:`pavedyn.coupling.CoupledSystem` has).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from pavedyn.integrators.kernels import (
+    RESYNC_STEPS,
+    accumulate,
+    member_forces,
+    n_observations,
+    new_stats,
+    road_under_axles,
+    rotate_x_factors,
+    vehicle_rates,
+    x_factors,
+)
+
+# Rows of the per-mode coefficient array, per segment.
+#  0-3  Φ(h):   q' = A11·q + A12·q̇,  q̇' = A21·q + A22·q̇ (free response)
+#  4-6  q' load terms for F0, F½, F1 (Y_n/m_mn folded in)
+#  7-9  q̇' load terms
+# 10-13 Y_n·Φ(h/2)   (y-contraction of the free response at the next step's midpoint)
+# 14-17 Y_n·Φ(h)     (the same at the next step's end)
+N_COEF = 18
+
+# Lagrange basis on the nodes 0, h/2, h as polynomials in s/h: L_k = Σ_p C[k, p]·(s/h)^p.
+_LAGRANGE = np.array([[1.0, -3.0, 2.0], [0.0, 4.0, -4.0], [0.0, -1.0, 2.0]])
+
+
+def _phi(z: NDArray[np.complex128]) -> tuple[NDArray[np.complex128], ...]:
+    """φ₁, φ₂, φ₃ of z: φ_k(z) = Σ_j z^j/(j+k)!, by series for |z| < 1 (the closed forms cancel),
+    else by φ₁ = (e^z − 1)/z, φ_{k+1} = (φ_k − 1/k!)/z."""
+    small = np.abs(z) < 1.0
+    zs = np.where(small, z, 0.0)
+    out = []
+    for k in (1, 2, 3):
+        term = np.ones_like(zs) / float(np.prod(np.arange(1, k + 1)))
+        acc = term.copy()
+        for j in range(1, 25):
+            term = term * zs / (j + k)
+            acc = acc + term
+        out.append(acc)
+    zb = np.where(small, 1.0, z)
+    p1 = (np.exp(zb) - 1.0) / zb
+    p2 = (p1 - 1.0) / zb
+    p3 = (p2 - 0.5) / zb
+    return tuple(np.where(small, s, b) for s, b in zip(out, (p1, p2, p3), strict=True))
+
+
+def oscillator_coefficients(
+    omega2: NDArray[np.float64], c: NDArray[np.float64], tau: float, h: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Exact propagator of q̈ + c·q̇ + ω²·q = g over [0, τ] with g quadratic through g(0), g(h/2), g(h).
+
+    Returns (Phi, Gam): ``Phi`` of shape (2, 2, *ω².shape) with (q, q̇)(τ) = Phi·(q, q̇)(0) + …, and
+    ``Gam`` of shape (2, 3, *ω².shape), the response of (q, q̇)(τ) to each of the three load samples.
+    With the roots λ₁,₂ of λ² + c·λ + ω² (distinct: the oscillator is not critically damped),
+    q = η₁ + η₂, η̇_i = λ_i·η_i ± g/(λ₁ − λ₂), and ∫₀^τ e^{λ(τ−s)}·s^p ds = p!·τ^{p+1}·φ_{p+1}(λτ).
+    """
+    disc = np.sqrt((0.25 * c**2 - omega2).astype(complex))
+    if np.any(np.abs(disc) <= 1e-7 * np.sqrt(omega2)):
+        raise ValueError("a slab mode is critically damped (ω = ω_b); exact propagation needs distinct roots")
+    l1 = -0.5 * c + disc
+    l2 = -0.5 * c - disc
+    dl = l1 - l2
+    e1 = np.exp(l1 * tau)
+    e2 = np.exp(l2 * tau)
+    Phi = np.empty((2, 2, *omega2.shape))
+    Phi[0, 0] = np.real((l1 * e2 - l2 * e1) / dl)
+    Phi[0, 1] = np.real((e1 - e2) / dl)
+    Phi[1, 0] = np.real(l1 * l2 * (e2 - e1) / dl)
+    Phi[1, 1] = np.real((l1 * e1 - l2 * e2) / dl)
+
+    def poly_integrals(lam: NDArray[np.complex128]) -> list[NDArray[np.complex128]]:
+        f1, f2, f3 = _phi(lam * tau)
+        return [tau * f1, tau**2 * f2, 2.0 * tau**3 * f3]
+
+    I1 = poly_integrals(l1)
+    I2 = poly_integrals(l2)
+    Gam = np.empty((2, 3, *omega2.shape))
+    for k in range(3):
+        J1 = sum(_LAGRANGE[k, p] * I1[p] / h**p for p in range(3))
+        J2 = sum(_LAGRANGE[k, p] * I2[p] / h**p for p in range(3))
+        Gam[0, k] = np.real((J1 - J2) / dl)
+        Gam[1, k] = np.real((l1 * J1 - l2 * J2) / dl)
+    return Phi, Gam
+
+
+def segment_coefficients(
+    omega2: NDArray[np.float64],
+    damp: NDArray[np.float64],
+    inv_mass: NDArray[np.float64],
+    Y: NDArray[np.float64],
+    h: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Per-mode coefficients (N_COEF, M, N) and contact coefficients (4, 3, M) for a step ``h`` [s].
+
+    The contact coefficients give Σ_n Y_n·q_mn (rows 0, 2) and Σ_n Y_n·q̇_mn (rows 1, 3) at t + h/2
+    (rows 0, 1) and t + h (rows 2, 3) per unit F_m = Σ_j P_j·X_m(x_j) at each load sample.
+    """
+    Ph, Gh = oscillator_coefficients(omega2, damp, 0.5 * h, h)
+    P1, G1 = oscillator_coefficients(omega2, damp, h, h)
+    Yw = Y[None, :]
+    load = Yw * inv_mass
+    coef = np.empty((N_COEF, *omega2.shape))
+    coef[0:4] = P1.reshape(4, *omega2.shape)
+    coef[4:7] = G1[0] * load
+    coef[7:10] = G1[1] * load
+    coef[10:14] = Ph.reshape(4, *omega2.shape) * Yw
+    coef[14:18] = P1.reshape(4, *omega2.shape) * Yw
+    contact = np.empty((4, 3, omega2.shape[0]))
+    for row, (G, out) in enumerate(((Gh, 0), (Gh, 1), (G1, 0), (G1, 1))):
+        contact[row] = np.einsum("kmn,mn,n->km", G[out], inv_mass, Y * Y)
+    return np.ascontiguousarray(coef), np.ascontiguousarray(contact)
+
+
+@njit(cache=True, error_model="numpy")
+def _contract(q, qd, cf, Y, Ymid, A0q, A0d, Ahq, Ahd, A1q, A1d, Xmid):
+    """The y-contractions of the state the next step needs, and the mid-slab deflection."""
+    M, N = q.shape
+    w = 0.0
+    for m in range(M):
+        s0q = 0.0
+        s0d = 0.0
+        shq = 0.0
+        shd = 0.0
+        s1q = 0.0
+        s1d = 0.0
+        wm = 0.0
+        for nn in range(N):
+            a = q[m, nn]
+            b = qd[m, nn]
+            s0q += Y[nn] * a
+            s0d += Y[nn] * b
+            shq += cf[10, m, nn] * a + cf[11, m, nn] * b
+            shd += cf[12, m, nn] * a + cf[13, m, nn] * b
+            s1q += cf[14, m, nn] * a + cf[15, m, nn] * b
+            s1d += cf[16, m, nn] * a + cf[17, m, nn] * b
+            wm += Ymid[nn] * a
+        A0q[m] = s0q
+        A0d[m] = s0d
+        Ahq[m] = shq
+        Ahd[m] = shd
+        A1q[m] = s1q
+        A1d[m] = s1d
+        w += Xmid[m] * wm
+    return w
+
+
+@njit(cache=True, error_model="numpy")
+def _update(q, qd, cf, f0, fh, f1, Y, Ymid, A0q, A0d, Ahq, Ahd, A1q, A1d, Xmid):
+    """Propagate every mode over the step, fused with :func:`_contract` of the new state."""
+    M, N = q.shape
+    w = 0.0
+    for m in range(M):
+        g0 = f0[m]
+        gh = fh[m]
+        g1 = f1[m]
+        s0q = 0.0
+        s0d = 0.0
+        shq = 0.0
+        shd = 0.0
+        s1q = 0.0
+        s1d = 0.0
+        wm = 0.0
+        for nn in range(N):
+            a0 = q[m, nn]
+            b0 = qd[m, nn]
+            a = (
+                cf[0, m, nn] * a0
+                + cf[1, m, nn] * b0
+                + cf[4, m, nn] * g0
+                + cf[5, m, nn] * gh
+                + cf[6, m, nn] * g1
+            )
+            b = (
+                cf[2, m, nn] * a0
+                + cf[3, m, nn] * b0
+                + cf[7, m, nn] * g0
+                + cf[8, m, nn] * gh
+                + cf[9, m, nn] * g1
+            )
+            q[m, nn] = a
+            qd[m, nn] = b
+            s0q += Y[nn] * a
+            s0d += Y[nn] * b
+            shq += cf[10, m, nn] * a + cf[11, m, nn] * b
+            shd += cf[12, m, nn] * a + cf[13, m, nn] * b
+            s1q += cf[14, m, nn] * a + cf[15, m, nn] * b
+            s1d += cf[16, m, nn] * a + cf[17, m, nn] * b
+            wm += Ymid[nn] * a
+        A0q[m] = s0q
+        A0d[m] = s0d
+        Ahq[m] = shq
+        Ahd[m] = shd
+        A1q[m] = s1q
+        A1d[m] = s1d
+        w += Xmid[m] * wm
+    return w
+
+
+@njit(cache=True, error_model="numpy")
+def _modal_load(P, eps, X, F):
+    """F_m = Σ_j ε_j·P_j·X_m(x_j)."""
+    M = F.size
+    for m in range(M):
+        F[m] = 0.0
+    for j in range(P.size):
+        if eps[j] != 0.0:
+            for m in range(M):
+                F[m] += P[j] * X[j, m]
+
+
+@njit(cache=True, error_model="numpy")
+def _rows(base, c0, f0, c1, f1, c2, f2, dst):
+    """dst[j, m] = base[m] + c0[m]·f0[m] + c1[m]·f1[m] + c2[m]·f2[m] for every axle row j."""
+    M = base.size
+    for m in range(M):
+        val = base[m] + c0[m] * f0[m] + c1[m] * f1[m] + c2[m] * f2[m]
+        for j in range(dst.shape[0]):
+            dst[j, m] = val
+
+
+@njit(cache=True, error_model="numpy")
+def passage_modal(
+    y0,
+    breaks,
+    seg_eps,
+    seg_steps,
+    v,
+    veh,
+    kx,
+    Y,
+    Xmid,
+    Ymid,
+    coefs,
+    contacts,
+    friction_tanh,
+    obs_every,
+    ref,
+    tol,
+    max_iter,
+):
+    """One passage by exact modal propagation (module docstring); arguments as
+    :func:`pavedyn.integrators.kernels.passage_rk4`, plus the wheel path's y-factors ``Y`` (N,), the
+    per-segment coefficients of :func:`segment_coefficients` (``coefs`` (n_seg, N_COEF, M, N),
+    ``contacts`` (n_seg, 4, 3, M)), the iteration's tolerance ``tol`` [N] and ``max_iter``.
+
+    Returns (t, w_mid, P, r, segment, stat, status, iterations): ``iterations`` = [total, max per step,
+    steps that hit ``max_iter``].
+    """
+    fv, iv = veh
+    n = iv[0]
+    nm = iv[1]
+    na = iv[2]
+    offsets = fv[n + 4 * nm + na : n + 4 * nm + 2 * na].copy()
+    M = kx.size
+    N = Y.size
+    o_q = 2 * n
+    n_obs = n_observations(seg_steps, obs_every)
+    t_out = np.empty(n_obs)
+    w_out = np.empty(n_obs)
+    P_out = np.empty((n_obs, na))
+    r_out = np.empty((n_obs, n))
+    seg_out = np.empty(n_obs, dtype=np.int64)
+    stat = new_stats(na + 1)
+    iters = np.zeros(3, dtype=np.int64)
+
+    yv = y0[:o_q].copy()
+    q = y0[o_q : o_q + M * N].copy().reshape((M, N))
+    qd = y0[o_q + M * N :].copy().reshape((M, N))
+    yt = np.empty(o_q)
+    y1 = np.empty(o_q)
+    ym = np.empty(o_q)
+    k1 = np.empty(o_q)
+    k2 = np.empty(o_q)
+    k3 = np.empty(o_q)
+    k4 = np.empty(o_q)
+    d1 = np.empty(o_q)
+    s = np.empty(nm)
+    P0 = np.empty(na)
+    Ph = np.empty(na)
+    P1 = np.empty(na)
+    Pn = np.empty(na)
+    Pprev = np.empty(na)
+    u0 = np.empty(na)
+    ud0 = np.empty(na)
+    uh = np.empty(na)
+    udh = np.empty(na)
+    u1 = np.empty(na)
+    ud1 = np.empty(na)
+    A0q = np.empty(M)
+    A0d = np.empty(M)
+    Ahq = np.empty(M)
+    Ahd = np.empty(M)
+    A1q = np.empty(M)
+    A1d = np.empty(M)
+    F0 = np.empty(M)
+    Fh = np.empty(M)
+    F1 = np.empty(M)
+    Ra = np.empty((na, M))
+    Rb = np.empty((na, M))
+    X0 = np.empty((na, M))
+    dX0 = np.empty((na, M))
+    Xh = np.empty((na, M))
+    dXh = np.empty((na, M))
+    X1 = np.empty((na, M))
+    dX1 = np.empty((na, M))
+    sc0 = np.empty((na, 2))
+    sch = np.empty((na, 2))
+    sc1 = np.empty((na, 2))
+    iobs = 0
+    for sgi in range(seg_steps.size):
+        eps = seg_eps[sgi].copy()
+        cf = coefs[sgi]
+        G = contacts[sgi]
+        t0 = breaks[sgi]
+        t1 = breaks[sgi + 1]
+        ns = seg_steps[sgi]
+        h = (t1 - t0) / ns
+        half = 0.5 * kx[0] * v * h
+        cd = np.cos(half)
+        sd = np.sin(half)
+        w = _contract(q, qd, cf, Y, Ymid, A0q, A0d, Ahq, Ahd, A1q, A1d, Xmid)
+        for i in range(ns + 1):
+            t = t1 if i == ns else t0 + i * h
+            if i % RESYNC_STEPS == 0 or i == ns:
+                x_factors(t, v, kx, offsets, X0, dX0, sc0)
+            else:
+                X0[:, :] = X1
+                dX0[:, :] = dX1
+                sc0[:, :] = sc1
+            for j in range(na):
+                for m in range(M):
+                    Ra[j, m] = A0q[m]
+                    Rb[j, m] = A0d[m]
+            road_under_axles(X0, dX0, Ra, Rb, v, eps, u0, ud0)
+            member_forces(yv, u0, ud0, fv, iv, friction_tanh, s, P0)
+            vehicle_rates(yv, s, fv, iv, k1)
+
+            total = w
+            for l in range(o_q):  # noqa: E741
+                total += yv[l]
+            for j in range(na):
+                total += P0[j]
+            finite = np.isfinite(total)
+            weight = 0.5 * h if (i == 0 or i == ns) else h
+            accumulate(stat, 0, w, ref[0], weight)
+            for j in range(na):
+                accumulate(stat, j + 1, P0[j], ref[j + 1], weight)
+            if i % obs_every == 0 or i == ns or not finite:
+                t_out[iobs] = t
+                w_out[iobs] = w
+                for j in range(na):
+                    P_out[iobs, j] = P0[j]
+                for l in range(n):  # noqa: E741
+                    r_out[iobs, l] = yv[l]
+                seg_out[iobs] = sgi
+                if not finite:
+                    return t_out, w_out, P_out, r_out, seg_out, stat, iobs, iters
+                iobs += 1
+            if i == ns:
+                break
+
+            rotate_x_factors(sc0, cd, sd, kx, Xh, dXh, sch)
+            rotate_x_factors(sch, cd, sd, kx, X1, dX1, sc1)
+            _modal_load(P0, eps, X0, F0)
+            for j in range(na):
+                if i == 0:
+                    Ph[j] = P0[j]
+                    P1[j] = P0[j]
+                else:
+                    Ph[j] = 1.5 * P0[j] - 0.5 * Pprev[j]
+                    P1[j] = 2.0 * P0[j] - Pprev[j]
+            it = 0
+            while True:
+                it += 1
+                _modal_load(Ph, eps, Xh, Fh)
+                _modal_load(P1, eps, X1, F1)
+                _rows(Ahq, G[0, 0], F0, G[0, 1], Fh, G[0, 2], F1, Ra)
+                _rows(Ahd, G[1, 0], F0, G[1, 1], Fh, G[1, 2], F1, Rb)
+                road_under_axles(Xh, dXh, Ra, Rb, v, eps, uh, udh)
+                _rows(A1q, G[2, 0], F0, G[2, 1], Fh, G[2, 2], F1, Ra)
+                _rows(A1d, G[3, 0], F0, G[3, 1], Fh, G[3, 2], F1, Rb)
+                road_under_axles(X1, dX1, Ra, Rb, v, eps, u1, ud1)
+                # Vehicle: RK4 on the road the slab gives at t + h/2 and t + h.
+                for l in range(o_q):  # noqa: E741
+                    yt[l] = yv[l] + 0.5 * h * k1[l]
+                member_forces(yt, uh, udh, fv, iv, friction_tanh, s, Pn)
+                vehicle_rates(yt, s, fv, iv, k2)
+                for l in range(o_q):  # noqa: E741
+                    yt[l] = yv[l] + 0.5 * h * k2[l]
+                member_forces(yt, uh, udh, fv, iv, friction_tanh, s, Pn)
+                vehicle_rates(yt, s, fv, iv, k3)
+                for l in range(o_q):  # noqa: E741
+                    yt[l] = yv[l] + h * k3[l]
+                member_forces(yt, u1, ud1, fv, iv, friction_tanh, s, Pn)
+                vehicle_rates(yt, s, fv, iv, k4)
+                for l in range(o_q):  # noqa: E741
+                    y1[l] = yv[l] + h / 6.0 * (k1[l] + 2.0 * k2[l] + 2.0 * k3[l] + k4[l])
+                # New load samples: at the end state, and at the midpoint by cubic Hermite.
+                member_forces(y1, u1, ud1, fv, iv, friction_tanh, s, Pn)
+                vehicle_rates(y1, s, fv, iv, d1)
+                change = 0.0
+                for j in range(na):
+                    change = max(change, abs(Pn[j] - P1[j]))
+                    P1[j] = Pn[j]
+                for l in range(o_q):  # noqa: E741
+                    ym[l] = 0.5 * (yv[l] + y1[l]) + 0.125 * h * (k1[l] - d1[l])
+                member_forces(ym, uh, udh, fv, iv, friction_tanh, s, Pn)
+                for j in range(na):
+                    change = max(change, abs(Pn[j] - Ph[j]))
+                    Ph[j] = Pn[j]
+                if change <= tol or it >= max_iter:
+                    break
+            iters[0] += it
+            if it > iters[1]:
+                iters[1] = it
+            if change > tol:
+                iters[2] += 1
+            _modal_load(Ph, eps, Xh, Fh)
+            _modal_load(P1, eps, X1, F1)
+            w = _update(q, qd, cf, F0, Fh, F1, Y, Ymid, A0q, A0d, Ahq, Ahd, A1q, A1d, Xmid)
+            for l in range(o_q):  # noqa: E741
+                yv[l] = y1[l]
+            for j in range(na):
+                Pprev[j] = P0[j]
+    return t_out, w_out, P_out, r_out, seg_out, stat, -1, iters
