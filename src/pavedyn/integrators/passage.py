@@ -181,7 +181,7 @@ def modal_coefficients(
     system: CoupledSystem, sched: Schedule, steps: NDArray[np.int64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Per-segment coefficients of :func:`pavedyn.integrators.modal.passage_modal`."""
-    kx, Yc, omega2, inv_mass, damp = system.slab_arrays
+    _, Yc, omega2, inv_mass, damp = system.slab_arrays
     if not np.all(Yc == Yc[0]):
         raise ValueError("the modal integrator needs every axle on one wheel path y_track")
     h = np.diff(sched.breaks) / steps

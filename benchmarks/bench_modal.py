@@ -1,0 +1,100 @@
+"""Issue 5, item 2: many slab modes with the exact modal propagation (``integrate_modal``).
+
+Runs the paper's study (2 variants × 26 speeds) with 25×25 modes at several steps and compares each
+w_max with the converged reference in ``golden_modal_101x101.json`` (made by ``--make-golden``:
+101×101 modes, ``integrate_modal``, dt = 2e-4 s; 101×101 and 25×25 w_max differ by ~0.05 %, the
+step changes it by < 0.01 %). Also prints the RK4 stability limit that 25×25 and 101×101 modes
+would impose, and one 25×25 passage by RK4 at a step inside that limit as a cross-check.
+
+    .venv/bin/python benchmarks/bench_modal.py
+    .venv/bin/python benchmarks/bench_modal.py --make-golden     # ~1 min
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import time
+
+import numpy as np
+import paper_case
+
+from pavedyn.integrators import check_modal_step, integrate_modal, integrate_rk4
+from pavedyn.integrators.stability import rk4_step_limit, slab_eigenvalues, vehicle_eigenvalues
+
+GOLDEN = pathlib.Path(__file__).with_name("golden_modal_101x101.json")
+
+
+def study(system, dt: float) -> tuple[np.ndarray, list]:
+    w, iters = [], []
+    for r0 in paper_case.VARIANTS.values():
+        for v in paper_case.SPEEDS_KMH / 3.6:
+            raw = integrate_modal(system, v, r0, dt, dt_out=1e-3)
+            if raw.stats is None:
+                raise RuntimeError(f"passage failed at {v * 3.6:g} km/h")
+            w.append(raw.stats.w_mid_max)
+            iters.append(raw.iterations)
+    return np.array(w), iters
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--make-golden", action="store_true")
+    ap.add_argument("--dts", default="1e-4,2e-4,5e-4,1e-3")
+    args = ap.parse_args()
+    print("machine:", paper_case.machine())
+    if args.make_golden:
+        sys101 = paper_case.system(101, 101)
+        c0 = time.process_time()
+        w, _ = study(sys101, 2e-4)
+        GOLDEN.write_text(
+            json.dumps(
+                {
+                    "origin": "benchmarks/bench_modal.py --make-golden: integrate_modal, 101x101 modes, "
+                    "dt = 2e-4 s, paper case of benchmarks/paper_case.py",
+                    "machine": paper_case.machine(),
+                    "variants": list(paper_case.VARIANTS),
+                    "speeds_kmh": paper_case.SPEEDS_KMH.tolist(),
+                    "w_max_m": w.tolist(),
+                },
+                indent=1,
+            )
+        )
+        print(f"golden written ({time.process_time() - c0:.1f} s CPU): {GOLDEN}")
+    ref = np.array(json.loads(GOLDEN.read_text())["w_max_m"])
+    system = paper_case.system(25, 25)
+    for M in (25, 101):
+        s = paper_case.system(M, M)
+        lim = rk4_step_limit(np.concatenate([vehicle_eigenvalues(s), slab_eigenvalues(s)]))
+        modal_lim = check_modal_step(s, 1e-4)
+        print(f"{M}x{M} modes: RK4 stability limit {lim:.2e} s; modal step limit {modal_lim:.2e} s")
+    integrate_modal(system, 30.0, paper_case.VARIANTS["a"], 1e-4)  # compile / load the cache
+    for dt in (float(x) for x in args.dts.split(",")):
+        c0, w0 = time.process_time(), time.perf_counter()
+        w, iters = study(system, dt)
+        cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+        err = np.abs(w / ref - 1.0).max()
+        worst = max(it[1] for it in iters)
+        unconverged = sum(it[2] for it in iters)
+        print(
+            f"25x25 modal study dt = {dt:.0e} s: {cpu:6.2f} s CPU ({wall:.2f} s wall), "
+            f"max |w_max/ref - 1| = {err:.2e}, coupling iterations ≤ {worst}/step, "
+            f"unconverged steps {unconverged}"
+        )
+    # Cross-check of one passage against RK4 inside its (small) stability limit.
+    v, r0 = 60 / 3.6, paper_case.VARIANTS["a"]
+    c0 = time.process_time()
+    a = integrate_rk4(system, v, r0, 1.5e-5, dt_out=1e-3).stats
+    t_rk4 = time.process_time() - c0
+    b = integrate_modal(system, v, r0, 1e-4, dt_out=1e-3).stats
+    assert a is not None and b is not None
+    print(
+        f"25x25, 60 km/h: RK4 dt = 1.5e-5 s ({t_rk4:.2f} s CPU) vs modal dt = 1e-4 s: "
+        f"w_max {a.w_mid_max:.6e} / {b.w_mid_max:.6e} m, "
+        f"ΔF rel. diff {np.abs((b.P_max - b.P_min) / (a.P_max - a.P_min) - 1).max():.1e}"
+    )
+
+
+if __name__ == "__main__":
+    main()

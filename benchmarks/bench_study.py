@@ -1,0 +1,96 @@
+"""Issue 5, item 1: the paper's study (2 variants × 26 speeds, 1×1 modes, RK4, dt = 1e-4 s).
+
+Runs side by side in one process: the fast RK4 kernel (statistics in the kernel, observations
+every 1 ms), the straightforward RK4 loop (``passage_rk4_plain``: every stage through ``rhs``, every
+step stored, summary from the arrays) and the NumPy ``solve_ivp`` baseline (RK45, rtol 1e-8,
+atol 1e-12, max_step 1e-3 s). Prints compute times (process CPU time, best of ``--repeat``) and the
+largest relative difference of every summary value (w_max, ΔF3, ΔF4, ΔF5) against the baseline.
+
+    .venv/bin/python benchmarks/bench_study.py            # full (the baseline takes minutes)
+    .venv/bin/python benchmarks/bench_study.py --no-baseline
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+import numpy_baseline
+import paper_case
+
+from pavedyn.integrators import integrate_rk4, kernels
+
+
+def study_fast(system) -> np.ndarray:
+    out = []
+    for r0 in paper_case.VARIANTS.values():
+        for v in paper_case.SPEEDS_KMH / 3.6:
+            st = integrate_rk4(system, v, r0, paper_case.DT, dt_out=1e-3).stats
+            out.append([st.w_mid_max, *(st.P_max - st.P_min)])
+    return np.array(out)
+
+
+def study_plain(system) -> np.ndarray:
+    veh = kernels.pack_vehicle(system.vehicle_arrays)
+    Xmid, Ymid = system.mid_factors
+    out = []
+    for r0 in paper_case.VARIANTS.values():
+        for v in paper_case.SPEEDS_KMH / 3.6:
+            sched = system.schedule(v)
+            _, w, P, _ = kernels.passage_rk4_plain(
+                system.initial_state(r0), sched.breaks, np.ascontiguousarray(sched.on_slab),
+                sched.steps(paper_case.DT), float(v), veh, system.slab_arrays, Xmid, Ymid, False,
+            )  # fmt: skip
+            out.append([w.max(), *(P.max(axis=0) - P.min(axis=0))])
+    return np.array(out)
+
+
+def study_baseline(system) -> np.ndarray:
+    out = []
+    for r0 in paper_case.VARIANTS.values():
+        for v in paper_case.SPEEDS_KMH / 3.6:
+            w, dF = numpy_baseline.passage(system, v, r0, paper_case.DT)
+            out.append([w, *dF])
+    return np.array(out)
+
+
+def timed(fn, system, repeat: int) -> tuple[float, float, np.ndarray]:
+    best_cpu, best_wall = np.inf, np.inf
+    for _ in range(repeat):
+        c0, w0 = time.process_time(), time.perf_counter()
+        res = fn(system)
+        best_cpu = min(best_cpu, time.process_time() - c0)
+        best_wall = min(best_wall, time.perf_counter() - w0)
+    return best_cpu, best_wall, res
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--no-baseline", action="store_true")
+    args = ap.parse_args()
+    print("machine:", paper_case.machine())
+    system = paper_case.system(1, 1)
+    c0 = time.perf_counter()
+    integrate_rk4(system, 10.0, paper_case.VARIANTS["a"], paper_case.DT, dt_out=1e-3)
+    print(f"first fast call in this process (cache load or compile): {time.perf_counter() - c0:.2f} s")
+    study_plain(paper_case.system(1, 1))  # compile/load outside the timing
+    cpu, wall, fast = timed(study_fast, system, args.repeat)
+    print(f"fast RK4 kernel        : {cpu:8.3f} s CPU  ({wall:.3f} s wall)")
+    cpu_p, wall_p, plain = timed(study_plain, system, args.repeat)
+    print(f"plain RK4 loop (rhs)   : {cpu_p:8.3f} s CPU  ({wall_p:.3f} s wall)")
+    rel = np.abs(fast / plain - 1.0).max()
+    print(f"fast vs plain: largest relative difference of a summary value {rel:.1e}")
+    if not args.no_baseline:
+        cpu_b, wall_b, base = timed(study_baseline, system, 1)
+        print(f"NumPy solve_ivp RK45   : {cpu_b:8.3f} s CPU  ({wall_b:.3f} s wall)")
+        rel_b = np.abs(fast / base - 1.0)
+        names = ["w_max", "dF3", "dF4", "dF5"]
+        print("fast vs baseline, largest relative difference: "
+              + ", ".join(f"{n} {x:.1e}" for n, x in zip(names, rel_b.max(axis=0), strict=True)))  # fmt: skip
+        print(f"speed-up over the baseline: {cpu_b / cpu:.0f}x")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,83 @@
+"""The fast RK4 kernel against the straightforward loop, its statistics and decimated output."""
+
+import numpy as np
+import pytest
+
+from pavedyn.coupling import CoupledSystem
+from pavedyn.integrators import PassageStats, integrate_ivp, integrate_rk4, kernels
+from pavedyn.slab import Foundation, Plate, SineBasis
+from pavedyn.vehicles import Tatra815Params, tatra815
+
+PARAMS = Tatra815Params(
+    m1=11475.0, m2=455.0, m3=1070.0, Iy1=31149.0, Iy3=466.0,
+    k1=200e3, k2=800e3, k3=1.5e6, k4=1.8e6, k5=1.8e6,
+    b1=10e3, b2=20e3, b3=2e3, b4=2e3, b5=2e3,
+    f2=2e3, dc=0.01, a=3.3, b=1.13, c=0.725,
+)  # fmt: skip
+PLATE = Plate(6.0, 3.75, 0.24, 37.5e9, 0.2, 2500.0, 0.1)
+R0 = [-0.01, 0.003, 0.0, 0.0, 0.0]
+
+
+def _system(M: int, N: int) -> CoupledSystem:
+    return CoupledSystem(tatra815(PARAMS).assemble(), SineBasis(PLATE, Foundation(171.8e6), M, N), 1.875)
+
+
+@pytest.mark.parametrize("M, N", [(1, 1), (3, 2)])
+def test_fast_kernel_equals_plain_loop(M: int, N: int) -> None:
+    system = _system(M, N)
+    v = 130 / 3.6
+    raw = integrate_rk4(system, v, R0, 1e-4)
+    sched = system.schedule(v)
+    t, w, P, r = kernels.passage_rk4_plain(
+        system.initial_state(R0), sched.breaks, np.ascontiguousarray(sched.on_slab), sched.steps(1e-4),
+        v, kernels.pack_vehicle(system.vehicle_arrays), system.slab_arrays, *system.mid_factors, False,
+    )  # fmt: skip
+    # Same grid and equations; the fast kernel rotates the x-factors instead of evaluating sin/cos
+    # (re-synchronised every 256 steps): differences are round-off, ≤ 1e-12 of each quantity's scale.
+    np.testing.assert_array_equal(raw.t, t)
+    np.testing.assert_allclose(raw.P, P, rtol=0, atol=1e-12 * np.abs(P).max())
+    np.testing.assert_allclose(raw.w_mid, w, rtol=0, atol=1e-12 * np.abs(w).max())
+    np.testing.assert_allclose(raw.r, r, rtol=0, atol=1e-12 * np.abs(r).max())
+
+
+def test_fast_kernel_matches_golden_of_previous_commit() -> None:
+    # Summary values printed by the straightforward kernel of commit 97a5df6 (before this work),
+    # 1×1 modes, variant a, 60 km/h, dt = 1e-4 s; agreement to round-off (1e-11 relative).
+    raw = integrate_rk4(_system(1, 1), 60 / 3.6, R0, 1e-4, dt_out=1e-3)
+    assert raw.stats is not None
+    assert raw.stats.w_mid_max == pytest.approx(7.30174742027518e-05, rel=1e-11)
+    np.testing.assert_allclose(
+        raw.stats.P_max - raw.stats.P_min, [6877.24280753, 3180.47474014, 3180.34847717], rtol=1e-10
+    )
+
+
+def test_kernel_statistics_equal_those_of_the_full_observations() -> None:
+    system = _system(2, 2)
+    full = integrate_rk4(system, 80 / 3.6, R0, 1e-4)
+    dec = integrate_rk4(system, 80 / 3.6, R0, 1e-4, dt_out=1e-3)
+    ref = PassageStats.from_observations(full.t, full.w_mid, full.P, full.segment)
+    for st in (full.stats, dec.stats):
+        assert st is not None
+        assert st.w_mid_max == ref.w_mid_max and st.w_mid_min == ref.w_mid_min
+        np.testing.assert_array_equal(st.P_max, ref.P_max)
+        np.testing.assert_array_equal(st.P_min, ref.P_min)
+        # Same trapezoid sums accumulated in another order: round-off.
+        np.testing.assert_allclose(st.P_mean, ref.P_mean, rtol=1e-12)
+        np.testing.assert_allclose(st.P_std, ref.P_std, rtol=1e-9)
+        assert st.w_mid_std == pytest.approx(ref.w_mid_std, rel=1e-9)
+    # Decimated: every 10th step and both ends of every segment, values identical to the full run.
+    assert dec.t.size < full.t.size / 5
+    idx = np.searchsorted(full.t, dec.t)
+    np.testing.assert_allclose(full.t[idx], dec.t, rtol=0, atol=1e-15)
+    ends = np.flatnonzero(np.diff(dec.segment)) + 1
+    np.testing.assert_array_equal(dec.t[ends], dec.t[ends - 1])
+
+
+def test_ivp_path_still_agrees_and_has_stats() -> None:
+    system = _system(1, 1)
+    a = integrate_rk4(system, 100 / 3.6, R0, 1e-4, dt_out=5e-4)
+    b = integrate_ivp(system, 100 / 3.6, R0, 1e-4)
+    assert a.stats is not None and b.stats is not None
+    # RK4 at 1e-4 s and RK45 at rtol 1e-8 agree far inside the issue's 0.1 % on every summary value.
+    assert a.stats.w_mid_max == pytest.approx(b.stats.w_mid_max, rel=1e-6)
+    np.testing.assert_allclose(a.stats.P_max - a.stats.P_min, b.stats.P_max - b.stats.P_min, rtol=1e-6)
