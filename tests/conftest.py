@@ -69,18 +69,22 @@ def rk4_observed_at(
 
     Returns (t, observation, status) with status -1 when every state stayed finite.
     """
+    from pavedyn.integrators.passage import _stat_reference
+
     sched = system.schedule(speed)
-    t, w, _, _, _, status = kernels.passage_rk4(
+    t, w, _, _, _, _, status = kernels.passage_rk4(
         system.initial_state(r0),
         sched.breaks,
         np.ascontiguousarray(sched.on_slab),
         sched.steps(dt),
         float(speed),
-        system.vehicle_arrays,
+        kernels.pack_vehicle(system.vehicle_arrays),
         system.slab_arrays,
         np.ascontiguousarray(x_weights, dtype=float),
         np.ascontiguousarray(y_weights, dtype=float),
         system.friction_law == "tanh",
+        1,
+        _stat_reference(system),
     )
     end = t.size if status < 0 else status + 1
     return t[:end], w[:end], int(status)

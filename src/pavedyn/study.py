@@ -16,14 +16,20 @@ import numpy as np
 
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import InputError, NumericalBlowUpError
-from pavedyn.integrators import check_rk4_step, integrate_ivp, integrate_rk4
+from pavedyn.integrators import (
+    check_modal_step,
+    check_rk4_step,
+    integrate_ivp,
+    integrate_modal,
+    integrate_rk4,
+)
 from pavedyn.quasistatic import quasi_static_passage
 from pavedyn.results import PassageResult, StudyResult
 
 KMH = 1.0 / 3.6
 """One km/h in m/s."""
 
-Integrator = Literal["rk4", "scipy"]
+Integrator = Literal["rk4", "scipy", "modal"]
 
 ProgressCallback = Callable[[int, int], None]
 """``progress(done, total)``, called as passages finish."""
@@ -50,7 +56,8 @@ class StudySpec:
         speeds_kmh: vehicle speeds [km/h].
         variants: initial states.
         dt: RK4 step [s] (for ``"scipy"``: the observation grid, extremes taken on it).
-        integrator: ``"rk4"`` (the paper's) or ``"scipy"`` (adaptive ``solve_ivp``).
+        integrator: ``"rk4"`` (the paper's), ``"scipy"`` (adaptive ``solve_ivp``) or ``"modal"``
+            (exact propagation of each slab mode, a step not limited by the highest mode).
         output_dt: interval of the decimated time histories [s].
         ivp_method, rtol, atol, max_step: options of the ``"scipy"`` path.
         quasi_static: also run each passage quasi-statically (inertia ignored) and report
@@ -79,8 +86,8 @@ class StudySpec:
             raise InputError(f"study.dt must be positive, got {self.dt!r}")
         if not (np.isfinite(self.output_dt) and self.output_dt > 0.0):
             raise InputError(f"study.output_dt must be positive, got {self.output_dt!r}")
-        if self.integrator not in ("rk4", "scipy"):
-            raise InputError(f"study.integrator must be 'rk4' or 'scipy', got {self.integrator!r}")
+        if self.integrator not in ("rk4", "scipy", "modal"):
+            raise InputError(f"study.integrator must be 'rk4', 'scipy' or 'modal', got {self.integrator!r}")
         names = [v.name for v in self.variants]
         if len(set(names)) != len(names):
             raise InputError(f"study.variants: duplicate names in {names}")
@@ -93,6 +100,8 @@ def run_passage(system: CoupledSystem, spec: StudySpec, variant: Variant, speed_
     speed = speed_kmh * KMH
     if spec.integrator == "rk4":
         raw = integrate_rk4(system, speed, variant.r0, spec.dt)
+    elif spec.integrator == "modal":
+        raw = integrate_modal(system, speed, variant.r0, spec.dt)
     else:
         raw = integrate_ivp(
             system,
@@ -163,6 +172,8 @@ def run_study(
             )
     if spec.integrator == "rk4":
         check_rk4_step(system, spec.dt)
+    elif spec.integrator == "modal":
+        check_modal_step(system, spec.dt)
     tasks = spec.tasks
     total = len(tasks)
     results: list[PassageResult | None] = [None] * total

@@ -251,8 +251,10 @@ class StudySection(_Section):
 
     speeds_kmh: Annotated[SpeedsKmh, Field(description="speeds [km/h]: a list or {start, stop, step}")]
     dt: Annotated[float, _pos("time step [s]: the RK4 step, or the observation grid of scipy")]
-    integrator: Literal["rk4", "scipy"] = Field(
-        default="rk4", description='"rk4" (fixed step, the paper\'s) or "scipy" (adaptive solve_ivp)'
+    integrator: Literal["rk4", "scipy", "modal"] = Field(
+        default="rk4",
+        description='"rk4" (fixed step, the paper\'s), "scipy" (adaptive solve_ivp) or "modal" '
+        "(exact modal propagation: a step not limited by the highest slab mode, for many modes)",
     )
     output_dt: Annotated[float, _pos("interval of the stored time histories [s]")] = 1e-3
     variants: Annotated[
@@ -700,7 +702,7 @@ def _cross_checks(data: dict[str, Any]) -> list[str]:
 
 def _physics_checks(case: Case) -> list[str]:
     """Checks that need the assembled system: the RK4 stability of ``study.dt``, and the size of a run."""
-    from pavedyn.integrators import check_rk4_step
+    from pavedyn.integrators import check_modal_step, check_rk4_step
 
     problems: list[str] = []
     try:
@@ -708,9 +710,9 @@ def _physics_checks(case: Case) -> list[str]:
     except ValueError as exc:  # a rule of the core the schema does not know yet
         return [f"vehicle: {exc}"]
     st = case.model.study
-    if st.integrator == "rk4":
+    if st.integrator in ("rk4", "modal"):
         try:
-            check_rk4_step(system, st.dt)
+            (check_rk4_step if st.integrator == "rk4" else check_modal_step)(system, st.dt)
         except InputError as exc:
             problems.append(f"study.dt = {st.dt:g}: {exc}")
     speeds = st.speeds()
