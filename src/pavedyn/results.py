@@ -56,14 +56,6 @@ def summarise(raw: RawPassage, G: NDArray[np.float64], axle_ids: Sequence[int]) 
     return out
 
 
-def decimate(raw: RawPassage, output_dt: float) -> NDArray[np.int64]:
-    """Indices of the observations kept for output: the first at or after each multiple of
-    ``output_dt`` [s], and the last one. Extremes are never taken from these."""
-    grid = np.arange(0.0, raw.t[-1], output_dt)
-    idx = np.searchsorted(raw.t, grid, side="left")
-    return np.unique(np.concatenate([idx, [raw.t.size - 1]]))
-
-
 def resample(
     raw: RawPassage, output_dt: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
