@@ -1,4 +1,4 @@
-"""The command line: ``pavedyn run``, ``validate``, ``init``, ``presets``.
+"""The command line: ``pavedyn run``, ``validate``, ``init``, ``presets``, ``calibrate``, ``convergence``.
 
 Exit codes: 0 success; 2 bad input or usage (the message names the key and the value); 1 failure
 while computing (e.g. a passage that diverged); 130 interrupted. Nothing is written on failure.
@@ -259,6 +259,75 @@ def presets() -> None:
 
 
 main.add_command(calibrate_command, name="calibrate")
+
+
+def _parse_modes(value: str) -> tuple[tuple[int, int], ...]:
+    sizes = []
+    for item in value.split(","):
+        parts = item.strip().lower().split("x")
+        if len(parts) != 2 or not all(p.strip().isdigit() and int(p) >= 1 for p in parts):
+            raise InputError(f"--modes = {value!r}: each size must be MxN with M, N ≥ 1, e.g. 1x1,5x5,25x25")
+        sizes.append((int(parts[0]), int(parts[1])))
+    if sizes != sorted(sizes, key=lambda mn: mn[0] * mn[1]):
+        raise InputError(f"--modes = {value!r}: sizes must ascend (the last one is the reference)")
+    return tuple(sizes)
+
+
+@main.command()
+@click.argument("case")
+@click.option(
+    "--modes",
+    default="1x1,3x3,5x5,9x9,15x15,25x25,41x41",
+    show_default=True,
+    help="Basis sizes MxN, ascending; the last is the reference.",
+)
+@click.option("--tolerance", type=float, default=0.01, show_default=True, help="Relative tolerance.")
+@click.option(
+    "--tyre-pressure",
+    type=float,
+    default=0.8e6,
+    show_default=True,
+    help="Tyre pressure [Pa] setting the contact patch (area G/p) of the static stress.",
+)
+@click.option("--out", type=click.Path(path_type=Path), default=None, help="Write convergence.csv here.")
+def convergence(case: str, modes: str, tolerance: float, tyre_pressure: float, out: Path | None) -> None:
+    """How w_max and the slab stress of CASE change with the number of slab modes.
+
+    Runs the study for each basis size with the modal integrator (w_max: the largest over speeds and
+    variants) and computes the peak static bottom-fibre stress under the vehicle on tyre patches; names
+    the smallest size within --tolerance of the last one.
+    """
+    from rich.console import Console
+    from rich.table import Table
+
+    from pavedyn.convergence import convergence as run_convergence
+    from pavedyn.io.case import load_case
+
+    sizes = _parse_modes(modes)
+    loaded = load_case(case)
+    if out is not None and out.exists() and not out.is_dir():
+        raise InputError(f"--out {str(out)!r} exists and is not a directory")
+    result = run_convergence(loaded, sizes, tolerance, tyre_pressure)
+    table = Table(title=f"{case}: convergence with the slab modes (reference {sizes[-1][0]}x{sizes[-1][1]})")
+    for c in ("modes", "w_max [mm]", "Δw rel.", "σ static [MPa]", "Δσ rel."):
+        table.add_column(c, justify="right")
+    for _, r in result.table.iterrows():
+        table.add_row(
+            f"{int(r['M'])}x{int(r['N'])}",
+            f"{r['w_max_mm']:.5g}",
+            f"{r['dw_rel']:+.2%}",
+            f"{r['sigma_static_MPa']:.4g}",
+            f"{r['dsigma_rel']:+.2%}",
+        )
+    Console(width=100).print(table)
+    if result.needed is None:
+        click.echo(f"no size below the reference is within {tolerance:.1%}: add larger sizes")
+    else:
+        click.echo(f"modes needed for {tolerance:.1%}: {result.needed[0]}x{result.needed[1]}")
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        result.table.to_csv(out / "convergence.csv", index=False, float_format="%.8g")
+
 
 if __name__ == "__main__":  # pragma: no cover
     main()
