@@ -19,6 +19,12 @@ if TYPE_CHECKING:
 
 SUMMARY_COLUMNS_FIRST = ("variant", "speed_kmh", "w_max_mm")
 
+
+def _paths(y_track: float | list[float]) -> str:
+    ys = y_track if isinstance(y_track, list) else [y_track]
+    return ", ".join(f"{y:g}" for y in ys) + " m"
+
+
 _STYLE = """
 body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 2rem auto; max-width: 72rem;
        padding: 0 1rem; color: #222; line-height: 1.4; }
@@ -153,7 +159,7 @@ def case_overview(case: Case) -> list[tuple[str, Any]]:
         ),
         ("slab", f"{m.slab.lx:g} × {m.slab.ly:g} × {m.slab.h:g} m, E = {m.slab.E:.4g} Pa, ν = {m.slab.nu:g}"),
         ("slab modes", f"{m.slab.modes[0]} × {m.slab.modes[1]}"),
-        ("wheel path y_track", f"{m.slab.y_track:g} m"),
+        ("wheel path y_track", _paths(m.slab.y_track)),
         ("foundation K", f"{m.foundation.K:.4g} N/m³"),
         ("speeds", f"{len(speeds)} from {min(speeds):g} to {max(speeds):g} km/h"),
         ("variants", ", ".join(v.name for v in spec.variants)),

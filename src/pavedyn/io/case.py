@@ -192,7 +192,14 @@ class SlabSection(_Section):
         list[Annotated[int, Field(ge=1)]],
         Field(min_length=2, max_length=2, description="number of sine terms [M, N] along x and y, each ≥ 1"),
     ]
-    y_track: Annotated[float, _finite("wheel path y_track [m], 0 < y_track < ly")]
+    y_track: Annotated[
+        float
+        | Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=1, max_length=4)],
+        Field(
+            description="wheel path y_track [m], 0 < y_track < ly; or a list of paths [y1, y2] between "
+            "which each axle's load is split equally (e.g. the wheel near the edge and the other)"
+        ),
+    ]
 
 
 class FoundationSection(_Section):
@@ -279,6 +286,11 @@ class OutputSection(_Section):
     histories: bool = Field(default=True, description="write histories.nc (time histories, NetCDF)")
     figures: bool = Field(default=True, description="write figures/ (PNG and SVG)")
     report: bool = Field(default=True, description="write report.html (needs figures for its plots)")
+    quasi_static: bool = Field(
+        default=False,
+        description="also run every passage quasi-statically (inertia ignored) and add the columns "
+        "w_qs_max_mm and daf_w = w_max / w_qs_max (dynamic amplification of the deflection)",
+    )
     passage_speeds_kmh: Annotated[
         list[Annotated[float, Field(gt=0.0, allow_inf_nan=False)]] | None,
         Field(
@@ -381,7 +393,8 @@ class Case:
         plate = Plate(s.lx, s.ly, s.h, s.E, s.nu, s.rho, s.omega_b)
         basis = SineBasis(plate, Foundation(f.K), s.modes[0], s.modes[1])
         vehicle = self.model.vehicle.build()
-        return CoupledSystem(vehicle.assemble(), basis, s.y_track)
+        y_track = tuple(s.y_track) if isinstance(s.y_track, list) else s.y_track
+        return CoupledSystem(vehicle.assemble(), basis, y_track)
 
     def study(self) -> StudySpec:
         """What to run: speeds, variants, time step, integrator."""
@@ -396,6 +409,7 @@ class Case:
             dt=st.dt,
             integrator=st.integrator,
             output_dt=st.output_dt,
+            quasi_static=self.model.output.quasi_static,
         )
 
     def with_values(self, values: dict[str, Any]) -> Case:
@@ -633,12 +647,19 @@ def _cross_checks(data: dict[str, Any]) -> list[str]:
     problems: list[str] = []
     vehicle, slab, study = _table(data, "vehicle"), _table(data, "slab"), _table(data, "study")
 
-    y, ly = _real(slab, "y_track"), _real(slab, "ly")
-    if y is not None and ly is not None and ly > 0 and not 0.0 < y < ly:
-        problems.append(
-            f"slab.y_track = {y:g}: the wheel path lies outside the slab, 0 < y_track < ly = {ly:g} m"
-            + (" (on an edge the sine basis carries no load)" if y in (0.0, ly) else "")
-        )
+    ly = _real(slab, "ly")
+    paths = slab.get("y_track")
+    keyed = (
+        [(f"slab.y_track[{i}]", _real({"y": v}, "y")) for i, v in enumerate(paths)]
+        if isinstance(paths, list)
+        else [("slab.y_track", _real(slab, "y_track"))]
+    )
+    for key, y in keyed:
+        if y is not None and ly is not None and ly > 0 and not 0.0 < y < ly:
+            problems.append(
+                f"{key} = {y:g}: the wheel path lies outside the slab, 0 < y_track < ly = {ly:g} m"
+                + (" (on an edge the sine basis carries no load)" if y in (0.0, ly) else "")
+            )
 
     model = vehicle.get("model")
     if model == "moving_force":
