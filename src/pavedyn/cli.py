@@ -319,7 +319,7 @@ def convergence(case: str, modes: str, tolerance: float, tyre_pressure: float, o
             f"{r['sigma_static_MPa']:.4g}",
             f"{r['dsigma_rel']:+.2%}",
         )
-    Console(width=100).print(table)
+    Console(width=110).print(table)
     if result.needed is None:
         click.echo(f"no size below the reference is within {tolerance:.1%}: add larger sizes")
     else:
