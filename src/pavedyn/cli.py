@@ -14,7 +14,6 @@ import signal
 import sys
 import time
 from collections.abc import Iterator
-from concurrent.futures import Executor, ProcessPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
 from types import FrameType
@@ -25,7 +24,7 @@ import click
 from pavedyn._version import __version__
 from pavedyn.calibration.command import calibrate as calibrate_command
 from pavedyn.errors import InputError, PavedynError
-from pavedyn.study import ProgressCallback
+from pavedyn.study import ProgressCallback, process_executor
 
 DEFAULT_OUT = "runs/<case name>"
 EXIT_OK, EXIT_FAILURE, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -80,19 +79,6 @@ def _progress(total: int, quiet: bool) -> Iterator[ProgressCallback | None]:
         yield lambda done, _total: bar.update(task, completed=done)
 
 
-@contextmanager
-def _executor(jobs: int) -> Iterator[Executor | None]:
-    """Passages in ``jobs`` processes (None: in this process). Any concurrent.futures-style executor
-    serves :func:`pavedyn.study.run_study` the same way."""
-    if jobs <= 1:
-        yield None
-        return
-    import multiprocessing
-
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork")) as ex:
-        yield ex
-
-
 def _terminate(signum: int, frame: FrameType | None) -> None:
     raise KeyboardInterrupt  # so that a killed run removes its temporary output like Ctrl-C does
 
@@ -136,7 +122,7 @@ def run(case: str, out: Path | None, overwrite: bool, jobs: int, quiet: bool, no
     spec = loaded.study()
     signal.signal(signal.SIGTERM, _terminate)
     t1 = time.perf_counter()
-    with _progress(len(spec.tasks), quiet) as progress, _executor(jobs) as ex:
+    with _progress(len(spec.tasks), quiet) as progress, process_executor(jobs) as ex:
         result = loaded.run(executor=ex, progress=progress)
     t2 = time.perf_counter()
     comparison = None

@@ -7,8 +7,9 @@ this process. Results come back in the order of the study, whatever the order of
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from concurrent.futures import Executor
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -205,6 +206,19 @@ def run_study(
         G=tuple(float(g) for g in vehicle.G),
         attrs=dict(attrs or {}),
     )
+
+
+@contextmanager
+def process_executor(jobs: int) -> Iterator[Executor | None]:
+    """Passages in ``jobs`` worker processes (None for ``jobs`` ≤ 1: in this process). Any
+    ``concurrent.futures``-style executor serves :func:`run_study` the same way."""
+    if jobs <= 1:
+        yield None
+        return
+    import multiprocessing
+
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork")) as ex:
+        yield ex
 
 
 def speeds_range(start: float, stop: float, step: float) -> tuple[float, ...]:

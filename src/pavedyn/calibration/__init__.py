@@ -6,9 +6,30 @@
 :mod:`~pavedyn.calibration.output` writes the results, :mod:`~pavedyn.calibration.command` is the CLI.
 """
 
-from pavedyn.calibration.fit import CalibrationResult, Identifiability, calibrate, identifiability, jacobian
-from pavedyn.calibration.problem import ParameterSpace, Problem
-from pavedyn.calibration.targets import TargetsError, TargetsFile, load_targets, parse_targets
+from importlib import import_module
+from typing import Any
+
+# Loaded on first use, so that the command line does not pay for scipy.optimize on every start.
+_WHERE = {
+    "CalibrationResult": "fit",
+    "Identifiability": "fit",
+    "calibrate": "fit",
+    "identifiability": "fit",
+    "jacobian": "fit",
+    "ParameterSpace": "problem",
+    "Problem": "problem",
+    "TargetsError": "targets",
+    "TargetsFile": "targets",
+    "load_targets": "targets",
+    "parse_targets": "targets",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _WHERE:
+        return getattr(import_module(f"pavedyn.calibration.{_WHERE[name]}"), name)
+    raise AttributeError(f"module 'pavedyn.calibration' has no attribute {name!r}")
+
 
 __all__ = [
     "CalibrationResult",

@@ -4,26 +4,13 @@ from __future__ import annotations
 
 import sys
 import time
-from collections.abc import Iterator
-from concurrent.futures import Executor, ProcessPoolExecutor
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import click
 
 from pavedyn.errors import PavedynError
-
-
-@contextmanager
-def _executor(jobs: int) -> Iterator[Executor | None]:
-    if jobs <= 1:
-        yield None
-        return
-    import multiprocessing
-
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork")) as ex:
-        yield ex
+from pavedyn.study import process_executor
 
 
 class _Progress:
@@ -98,7 +85,7 @@ def calibrate(
         if out.exists() and any(out.iterdir()) and not overwrite:
             raise _input_error(f"output directory {out} is not empty; pass --overwrite to replace its files")
         problem = Problem.build(load_case(case), tfile)
-        with _executor(jobs) as ex:
+        with process_executor(jobs) as ex:
             result = run_fit(problem, executor=ex, progress=_Progress(quiet))
         elapsed = time.perf_counter() - t0
         write_calibration(

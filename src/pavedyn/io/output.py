@@ -110,6 +110,8 @@ def save_figure(fig: Any, stem: Path) -> tuple[Path, Path]:
 
     png, svg = stem.with_suffix(".png"), stem.with_suffix(".svg")
     fig.savefig(png, dpi=120)
+    # The layout found for the PNG holds for the SVG too: freeze it rather than solve it again.
+    fig.set_layout_engine("none")
     fig.savefig(svg, metadata={"Date": None})
     plt.close(fig)
     return png, svg
