@@ -33,6 +33,14 @@ from numpy.typing import NDArray
 # right-hand side, and no division here can be by zero (ḋc > 0, step h > 0).
 _jit = njit(cache=True, error_model="numpy")
 
+# The pieces called in the hot loops take arrays they neither allocate nor keep. Compiled without
+# numba's reference-counted runtime they skip the atomic incref/decref of every array argument on
+# entry and exit, which cost as much as all their arithmetic (half the RK4 kernel's time, measured
+# with ``perf``). ``_nrt`` is numba's own switch for this (its nopython flag "nrt"); such a function
+# must not create arrays, which these do not.
+_NO_NRT: dict[str, Any] = {"_nrt": False}  # not in numba's typing stubs
+jit_borrow = njit(cache=True, error_model="numpy", **_NO_NRT)
+
 # Observation statistics accumulated in the kernels, per quantity (w_mid, then each axle load):
 # [max, min, ∫(f - f_ref) dt, ∫(f - f_ref)² dt] with trapezoid weights inside each segment.
 N_STAT = 4
@@ -42,7 +50,7 @@ N_STAT = 4
 RESYNC_STEPS = 256
 
 
-@_jit
+@jit_borrow
 def chebyshev_row(s1, c1, k1, M, X, dX, j):
     """X[j, m] = sin((m+1)θ), dX[j, m] = (m+1)·k1·cos((m+1)θ), from s1 = sin θ, c1 = cos θ."""
     sp, cp = 0.0, 1.0
@@ -57,7 +65,7 @@ def chebyshev_row(s1, c1, k1, M, X, dX, j):
         sm, cm = sn, cn
 
 
-@_jit
+@jit_borrow
 def x_factors(t, v, kx, offsets, X, dX, sc):
     """X_m(x_j) and ∂X_m/∂x at x_j = v·t - offset_j for every axle; ``sc[j] = (sin, cos)`` of the
     fundamental is kept for rotation."""
@@ -72,7 +80,7 @@ def x_factors(t, v, kx, offsets, X, dX, sc):
         chebyshev_row(s1, c1, kx[0], M, X, dX, j)
 
 
-@_jit
+@jit_borrow
 def rotate_x_factors(sc_from, cd, sd, kx, X, dX, sc_to):
     """x-factors at x + δ from the fundamental's (sin, cos) at x: a rotation by (cos, sin)(kx₀·δ)."""
     M = kx.size
@@ -115,7 +123,7 @@ def pack_vehicle(vehicle_arrays: tuple[Any, ...]) -> tuple[NDArray[np.float64], 
     return fv, iv
 
 
-@_jit
+@jit_borrow
 def road_under_axles(X, dX, A, Ad, v, eps, u, ud):
     """Road surface under each axle (MODEL.md §3): u_j = -w(x_j), u̇_j = -(∂w/∂t + v·∂w/∂x) on the
     slab, 0 on rigid ground. ``A[j, m] = Σ_n Y_n(y_j)·q_mn``, ``Ad[j, m]`` the same with q̇."""
@@ -134,7 +142,7 @@ def road_under_axles(X, dX, A, Ad, v, eps, u, ud):
         ud[j] = -wd
 
 
-@_jit
+@jit_borrow
 def member_forces(y, u, ud, fv, iv, friction_tanh, s, P):
     """Member forces ``s`` (tension positive) [N] and axle loads ``P`` (downwards positive) [N] for
     the vehicle state ``y[:2n] = [r, ṙ]`` on the road ``u``, ``u̇`` (MODEL.md §1):
@@ -177,7 +185,7 @@ def member_forces(y, u, ud, fv, iv, friction_tanh, s, P):
         P[j] = fv[f_G + j] - s[it] if it >= 0 else fv[f_G + j]
 
 
-@_jit
+@jit_borrow
 def vehicle_rates(y, s, fv, iv, dy):
     """dy[:n] = ṙ, dy[n:2n] = r̈ = M⁻¹·(−Bᵀ·s) (MODEL.md §1)."""
     n = iv[0]
@@ -207,7 +215,7 @@ def scratch_size(n_axles, n_members, M):
     return n_axles * (2 * M + 2) + n_members
 
 
-@_jit
+@jit_borrow
 def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, dy, P, A, Ad, u, ud, s):
     """The coupled right-hand side with the x-factors ``X``, ``dX`` (n_axles, M) of the axles'
     current positions given; writes ẏ into ``dy`` and the axle loads [N] into ``P``.
@@ -281,7 +289,7 @@ def rhs(t, y, eps, v, veh, slab, friction_tanh, dy, P, ws):
     rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, dy, P, A, Ad, u, ud, s)
 
 
-@_jit
+@jit_borrow
 def _mid_deflection(y, o_q, Xmid, Ymid):
     M = Xmid.size
     N = Ymid.size
@@ -303,7 +311,7 @@ def n_observations(seg_steps, obs_every):
     return total
 
 
-@_jit
+@jit_borrow
 def accumulate(stat, i, f, ref, weight):
     """Running max, min and trapezoid-weighted sums of ``f - ref`` and its square."""
     if f > stat[i, 0]:

@@ -32,6 +32,7 @@ from numpy.typing import NDArray
 from pavedyn.integrators.kernels import (
     RESYNC_STEPS,
     accumulate,
+    jit_borrow,
     member_forces,
     n_observations,
     new_stats,
@@ -140,7 +141,7 @@ def segment_coefficients(
     return np.ascontiguousarray(coef), np.ascontiguousarray(contact)
 
 
-@njit(cache=True, error_model="numpy")
+@jit_borrow
 def _contract(q, qd, cf, Y, Ymid, A0q, A0d, Ahq, Ahd, A1q, A1d, Xmid):
     """The y-contractions of the state the next step needs, and the mid-slab deflection."""
     M, N = q.shape
@@ -173,7 +174,7 @@ def _contract(q, qd, cf, Y, Ymid, A0q, A0d, Ahq, Ahd, A1q, A1d, Xmid):
     return w
 
 
-@njit(cache=True, error_model="numpy")
+@jit_borrow
 def _update(q, qd, cf, f0, fh, f1, Y, Ymid, A0q, A0d, Ahq, Ahd, A1q, A1d, Xmid):
     """Propagate every mode over the step, fused with :func:`_contract` of the new state."""
     M, N = q.shape
@@ -225,7 +226,7 @@ def _update(q, qd, cf, f0, fh, f1, Y, Ymid, A0q, A0d, Ahq, Ahd, A1q, A1d, Xmid):
     return w
 
 
-@njit(cache=True, error_model="numpy")
+@jit_borrow
 def _modal_load(P, eps, X, F):
     """F_m = Σ_j ε_j·P_j·X_m(x_j)."""
     M = F.size
@@ -237,7 +238,7 @@ def _modal_load(P, eps, X, F):
                 F[m] += P[j] * X[j, m]
 
 
-@njit(cache=True, error_model="numpy")
+@jit_borrow
 def _rows(base, c0, f0, c1, f1, c2, f2, dst):
     """dst[j, m] = base[m] + c0[m]·f0[m] + c1[m]·f1[m] + c2[m]·f2[m] for every axle row j."""
     M = base.size
