@@ -54,24 +54,53 @@ N_COEF = 18
 _LAGRANGE = np.array([[1.0, -3.0, 2.0], [0.0, 4.0, -4.0], [0.0, -1.0, 2.0]])
 
 
-def _phi(z: NDArray[np.complex128]) -> tuple[NDArray[np.complex128], ...]:
+@njit(cache=True, error_model="numpy")
+def _phi123(z):
     """φ₁, φ₂, φ₃ of z: φ_k(z) = Σ_j z^j/(j+k)!, by series for |z| < 1 (the closed forms cancel),
     else by φ₁ = (e^z − 1)/z, φ_{k+1} = (φ_k − 1/k!)/z."""
-    small = np.abs(z) < 1.0
-    zs = np.where(small, z, 0.0)
-    out = []
-    for k in (1, 2, 3):
-        term = np.ones_like(zs) / float(np.prod(np.arange(1, k + 1)))
-        acc = term.copy()
-        for j in range(1, 25):
-            term = term * zs / (j + k)
-            acc = acc + term
-        out.append(acc)
-    zb = np.where(small, 1.0, z)
-    p1 = (np.exp(zb) - 1.0) / zb
-    p2 = (p1 - 1.0) / zb
-    p3 = (p2 - 0.5) / zb
-    return tuple(np.where(small, s, b) for s, b in zip(out, (p1, p2, p3), strict=True))
+    if abs(z) < 1.0:
+        out = [0j, 0j, 0j]
+        fact = 1.0
+        for k in range(1, 4):
+            fact *= k
+            term = 1.0 / fact + 0j
+            acc = term
+            for j in range(1, 25):
+                term = term * z / (j + k)
+                acc += term
+            out[k - 1] = acc
+        return out[0], out[1], out[2]
+    p1 = (np.exp(z) - 1.0) / z
+    p2 = (p1 - 1.0) / z
+    p3 = (p2 - 0.5) / z
+    return p1, p2, p3
+
+
+@njit(cache=True, error_model="numpy")
+def _oscillator(omega2, c, tau, h, Phi, Gam):
+    """:func:`oscillator_coefficients` mode by mode (flat ``omega2``, ``c``; ``Phi`` (2, 2, K),
+    ``Gam`` (2, 3, K))."""
+    for i in range(omega2.size):
+        disc = np.sqrt(complex(0.25 * c[i] ** 2 - omega2[i]))
+        l1 = -0.5 * c[i] + disc
+        l2 = -0.5 * c[i] - disc
+        dl = l1 - l2
+        e1 = np.exp(l1 * tau)
+        e2 = np.exp(l2 * tau)
+        Phi[0, 0, i] = ((l1 * e2 - l2 * e1) / dl).real
+        Phi[0, 1, i] = ((e1 - e2) / dl).real
+        Phi[1, 0, i] = (l1 * l2 * (e2 - e1) / dl).real
+        Phi[1, 1, i] = ((l1 * e1 - l2 * e2) / dl).real
+        a1, a2, a3 = _phi123(l1 * tau)
+        b1, b2, b3 = _phi123(l2 * tau)
+        # ∫₀^τ e^{λ(τ−s)}·(s/h)^p ds for p = 0, 1, 2
+        I1 = (tau * a1, tau**2 * a2 / h, 2.0 * tau**3 * a3 / h**2)
+        I2 = (tau * b1, tau**2 * b2 / h, 2.0 * tau**3 * b3 / h**2)
+        for k in range(3):
+            J1 = _LAGRANGE[k, 0] * I1[0] + _LAGRANGE[k, 1] * I1[1] + _LAGRANGE[k, 2] * I1[2]
+            J2 = _LAGRANGE[k, 0] * I2[0] + _LAGRANGE[k, 1] * I2[1] + _LAGRANGE[k, 2] * I2[2]
+            Gam[0, k, i] = ((J1 - J2) / dl).real
+            Gam[1, k, i] = ((l1 * J1 - l2 * J2) / dl).real
 
 
 def oscillator_coefficients(
@@ -82,35 +111,19 @@ def oscillator_coefficients(
     Returns (Phi, Gam): ``Phi`` of shape (2, 2, *ω².shape) with (q, q̇)(τ) = Phi·(q, q̇)(0) + …, and
     ``Gam`` of shape (2, 3, *ω².shape), the response of (q, q̇)(τ) to each of the three load samples.
     With the roots λ₁,₂ of λ² + c·λ + ω² (distinct: the oscillator is not critically damped),
-    q = η₁ + η₂, η̇_i = λ_i·η_i ± g/(λ₁ − λ₂), and ∫₀^τ e^{λ(τ−s)}·s^p ds = p!·τ^{p+1}·φ_{p+1}(λτ).
+    q = η₁ + η₂, η̇_i = λ_i·η_i ± g/(λ₁ − λ₂), and ∫₀^τ e^{λ(τ−s)}·s^p ds = p!·τ^{p+1}·φ_{p+1}(λτ)
+    (compiled, mode by mode: the NumPy form cost ~10 ms per 25×25 passage).
     """
+    omega2 = np.asarray(omega2, dtype=np.float64)
+    c = np.broadcast_to(np.asarray(c, dtype=np.float64), omega2.shape)
     disc = np.sqrt((0.25 * c**2 - omega2).astype(complex))
     if np.any(np.abs(disc) <= 1e-7 * np.sqrt(omega2)):
         raise ValueError("a slab mode is critically damped (ω = ω_b); exact propagation needs distinct roots")
-    l1 = -0.5 * c + disc
-    l2 = -0.5 * c - disc
-    dl = l1 - l2
-    e1 = np.exp(l1 * tau)
-    e2 = np.exp(l2 * tau)
-    Phi = np.empty((2, 2, *omega2.shape))
-    Phi[0, 0] = np.real((l1 * e2 - l2 * e1) / dl)
-    Phi[0, 1] = np.real((e1 - e2) / dl)
-    Phi[1, 0] = np.real(l1 * l2 * (e2 - e1) / dl)
-    Phi[1, 1] = np.real((l1 * e1 - l2 * e2) / dl)
-
-    def poly_integrals(lam: NDArray[np.complex128]) -> list[NDArray[np.complex128]]:
-        f1, f2, f3 = _phi(lam * tau)
-        return [tau * f1, tau**2 * f2, 2.0 * tau**3 * f3]
-
-    I1 = poly_integrals(l1)
-    I2 = poly_integrals(l2)
-    Gam = np.empty((2, 3, *omega2.shape))
-    for k in range(3):
-        J1 = sum(_LAGRANGE[k, p] * I1[p] / h**p for p in range(3))
-        J2 = sum(_LAGRANGE[k, p] * I2[p] / h**p for p in range(3))
-        Gam[0, k] = np.real((J1 - J2) / dl)
-        Gam[1, k] = np.real((l1 * J1 - l2 * J2) / dl)
-    return Phi, Gam
+    K = omega2.size
+    Phi = np.empty((2, 2, K))
+    Gam = np.empty((2, 3, K))
+    _oscillator(np.ascontiguousarray(omega2.ravel()), np.ascontiguousarray(c.ravel()), tau, h, Phi, Gam)
+    return Phi.reshape(2, 2, *omega2.shape), Gam.reshape(2, 3, *omega2.shape)
 
 
 def segment_coefficients(
