@@ -1,6 +1,7 @@
 """Time integration of a passage: the compiled kernels, RK4, exact modal propagation and
 ``solve_ivp`` drivers, stability."""
 
+from pavedyn.integrators.kernels import tabulated_slab_arrays
 from pavedyn.integrators.passage import (
     PassageStats,
     RawPassage,
@@ -19,4 +20,5 @@ __all__ = [
     "integrate_modal",
     "integrate_rk4",
     "rk4_step_limit",
+    "tabulated_slab_arrays",
 ]

@@ -4,7 +4,8 @@ This module holds the only copy of the coupled equations (MODEL.md §1–3). The
 pieces every integrator composes:
 
 - :func:`x_factors`: X_m(x) = sin(mπx/lx) and its x-derivative at each axle (one sin and one cos per
-  axle, the higher harmonics by the Chebyshev recurrence);
+  axle, the higher harmonics by the Chebyshev recurrence), or for a tabulated basis
+  :func:`x_factors_table` (cubic Hermite interpolation of φ_k(x, y_path) and ∂φ_k/∂x);
 - :func:`road_under_axles`: u_j = -w(x_j), u̇_j = -(∂w/∂t + v·∂w/∂x) from the y-contracted modal sums;
 - :func:`member_forces`: member forces s and axle loads P from the vehicle state and the road;
 - :func:`vehicle_rates`: ṙ and M⁻¹·(-Bᵀ·s);
@@ -17,8 +18,16 @@ integrator (:mod:`pavedyn.integrators.modal`) propagates the slab modes exactly 
 
 State layout: ``y = [r (n), ṙ (n), q (M·N), q̇ (M·N)]`` with ``q`` stored row-major as (M, N).
 Vehicle arrays (``veh``): mass⁻¹, B, k, b, friction, ḋc, member_axle, tyre_of_axle, G, offsets.
-Slab arrays (``slab``): kx (M,), Yc (n_axles, N) = Y_n(y_track of each axle), ω² (M, N),
-1/modal mass (M, N), 2·ω_b (M, N). The x wave numbers are harmonics, kx[m] = (m+1)·kx[0].
+Slab arrays (``slab``), a 7-tuple ``(kx, Yc, omega2, inv_mass, damp, phi_tab, dphi_tab)``:
+
+- sine basis: kx (M,) the x wave numbers, harmonics kx[m] = (m+1)·kx[0] [1/m]; Yc (n_axles, N) =
+  Y_n(y_track of each axle); ω² (M, N) [1/s²]; 1/modal mass (M, N) [1/kg]; 2·ω_b (M, N) [1/s];
+  phi_tab and dphi_tab empty, shape (0, 0).
+- tabulated (general) basis of M = n_modes shapes φ_k(x, y) along the wheel path, N = 1:
+  kx = full(M, lx) (the slab length [m], which the table's grid spans; no wave numbers), Yc = ones
+  (n_axles, 1), ω², 1/modal mass, 2·ω_b of shape (M, 1); phi_tab[k, i] = φ_k(x_i, y_path) [-],
+  dphi_tab[k, i] = ∂φ_k/∂x(x_i, y_path) [1/m] on x_i = i·lx/(nx − 1), i = 0..nx−1, nx ≥ 2 (see
+  :func:`tabulated_slab_arrays`). The x-factors are interpolated (cubic Hermite), never rotated.
 """
 
 from __future__ import annotations
@@ -27,7 +36,8 @@ from typing import Any
 
 import numpy as np
 from numba import njit
-from numpy.typing import NDArray
+from numba.extending import overload
+from numpy.typing import ArrayLike, NDArray
 
 # error_model="numpy": a division that could raise (Python's model) costs more than the rest of the
 # right-hand side, and no division here can be by zero (ḋc > 0, step h > 0).
@@ -92,6 +102,123 @@ def rotate_x_factors(sc_from, cd, sd, kx, X, dX, sc_to):
         sc_to[j, 0] = s1
         sc_to[j, 1] = c1
         chebyshev_row(s1, c1, kx[0], M, X, dX, j)
+
+
+@jit_borrow
+def x_factors_table(t, v, lx, offsets, phi, dphi, X, dX):
+    """X[j, k] = φ_k(x_j), dX[j, k] = ∂φ_k/∂x(x_j) at x_j = v·t - offset_j by cubic Hermite
+    interpolation of the table ``phi``, ``dphi`` (M, nx) on the uniform grid over [0, lx] [m]; dX is
+    the derivative of the same interpolant. Positions off the slab are clamped to its ends (their
+    factors are never used: ε_j = 0 there)."""
+    M = phi.shape[0]
+    nx = phi.shape[1]
+    dx = lx / (nx - 1)
+    for j in range(offsets.size):
+        z = (v * t - offsets[j]) / dx
+        i = int(np.floor(z))
+        if i < 0:
+            i = 0
+        elif i > nx - 2:
+            i = nx - 2
+        s = min(1.0, max(0.0, z - i))
+        s2 = s * s
+        s3 = s2 * s
+        h00 = 2.0 * s3 - 3.0 * s2 + 1.0
+        h10 = (s3 - 2.0 * s2 + s) * dx
+        h01 = 3.0 * s2 - 2.0 * s3
+        h11 = (s3 - s2) * dx
+        g01 = 6.0 * (s - s2) / dx
+        g10 = 3.0 * s2 - 4.0 * s + 1.0
+        g11 = 3.0 * s2 - 2.0 * s
+        for m in range(M):
+            a = phi[m, i]
+            b = phi[m, i + 1]
+            da = dphi[m, i]
+            db = dphi[m, i + 1]
+            X[j, m] = h00 * a + h10 * da + h01 * b + h11 * db
+            dX[j, m] = g01 * (b - a) + g10 * da + g11 * db
+
+
+@jit_borrow
+def axle_x_factors(t, v, kx, offsets, phi_tab, dphi_tab, X, dX, sc):
+    """X, dX at time ``t`` [s] for either basis (module docstring): :func:`x_factors_table` for a
+    tabulated one, else :func:`x_factors` (which also fills ``sc`` for rotation)."""
+    if phi_tab.shape[1] > 0:
+        x_factors_table(t, v, kx[0], offsets, phi_tab, dphi_tab, X, dX)
+    else:
+        x_factors(t, v, kx, offsets, X, dX, sc)
+
+
+@jit_borrow
+def advance_x_factors(t_end, h, v, kx, offsets, phi_tab, dphi_tab, sc0, cd, sd, Xh, dXh, sch, X1, dX1, sc1):
+    """x-factors at the midpoint (Xh) and the end ``t_end`` (X1) of a step of ``h`` [s]: for the
+    sine basis two rotations by (cos, sin)(kx₀·v·h/2) = (cd, sd) from the fundamental's (sin, cos)
+    at the step's start (``sc0``), for a table interpolation. ``t_end`` must be the next grid point
+    exactly: the next step starts from a copy of X1."""
+    if phi_tab.shape[1] > 0:
+        x_factors_table(t_end - 0.5 * h, v, kx[0], offsets, phi_tab, dphi_tab, Xh, dXh)
+        x_factors_table(t_end, v, kx[0], offsets, phi_tab, dphi_tab, X1, dX1)
+    else:
+        rotate_x_factors(sc0, cd, sd, kx, Xh, dXh, sch)
+        rotate_x_factors(sch, cd, sd, kx, X1, dX1, sc1)
+
+
+def tabulated_slab_arrays(
+    phi: ArrayLike,
+    dphi: ArrayLike,
+    omega2: ArrayLike,
+    modal_mass: ArrayLike,
+    omega_b: float,
+    n_axles: int,
+    *,
+    lx: float,
+) -> tuple[NDArray[np.float64], ...]:
+    """The kernels' slab 7-tuple for a general basis tabulated along the wheel path.
+
+    Args:
+        phi: φ_k(x_i, y_path) [-], shape (n_modes, nx), on x_i = i·lx/(nx − 1), nx ≥ 2.
+        dphi: ∂φ_k/∂x at the same points [1/m], same shape.
+        omega2: ω_k² [1/s²], shape (n_modes,).
+        modal_mass: m_k = ∫∫μ·φ_k² dA [kg], shape (n_modes,) or scalar.
+        omega_b: the slab's damping ω_b [rad/s] (MODEL.md §2).
+        n_axles: axles of the vehicle.
+        lx: slab length [m] spanned by the grid.
+    """
+    ph = np.ascontiguousarray(phi, dtype=np.float64)
+    dph = np.ascontiguousarray(dphi, dtype=np.float64)
+    if ph.ndim != 2 or ph.shape[1] < 2 or dph.shape != ph.shape:
+        raise ValueError(f"phi and dphi must have one shape (n_modes, nx ≥ 2), got {ph.shape}, {dph.shape}")
+    M = ph.shape[0]
+    om2 = np.asarray(omega2, dtype=np.float64).reshape(-1)
+    mass = np.broadcast_to(np.asarray(modal_mass, dtype=np.float64).reshape(-1), (M,))
+    if om2.shape != (M,):
+        raise ValueError(f"omega2 must have n_modes = {M} entries, got {om2.size}")
+    if not (lx > 0.0 and np.all(mass > 0.0)):
+        raise ValueError("lx and every modal mass must be positive")
+    return (
+        np.full(M, float(lx)),
+        np.ones((int(n_axles), 1)),
+        np.ascontiguousarray(om2.reshape(M, 1)),
+        np.ascontiguousarray((1.0 / mass).reshape(M, 1)),
+        np.full((M, 1), 2.0 * float(omega_b)),
+        ph,
+        dph,
+    )
+
+
+def slab_tables(slab: tuple[Any, ...]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(phi_tab, dphi_tab) of a slab tuple; a 5-tuple (the sine basis's arrays without the tables,
+    the convention before tabulated bases) has empty (0, 0) ones. Usable in compiled code too."""
+    if len(slab) == 7:
+        return slab[5], slab[6]
+    return np.zeros((0, 0)), np.zeros((0, 0))
+
+
+@overload(slab_tables)
+def _slab_tables_compiled(slab):
+    if len(slab) == 7:
+        return lambda slab: (slab[5], slab[6])
+    return lambda slab: (np.zeros((0, 0)), np.zeros((0, 0)))
 
 
 def pack_vehicle(vehicle_arrays: tuple[Any, ...]) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
@@ -271,7 +398,8 @@ def rhs(t, y, eps, v, veh, slab, friction_tanh, dy, P, ws):
     :func:`scratch_size`.
     """
     fv, iv = veh
-    kx, Yc, omega2, inv_mass, damp = slab
+    kx, Yc, omega2, inv_mass, damp = slab[0], slab[1], slab[2], slab[3], slab[4]
+    phi_tab, dphi_tab = slab_tables(slab)
     n = iv[0]
     nm = iv[1]
     na = iv[2]
@@ -280,7 +408,7 @@ def rhs(t, y, eps, v, veh, slab, friction_tanh, dy, P, ws):
     X = np.empty((na, M))
     dX = np.empty((na, M))
     sc = np.empty((na, 2))
-    x_factors(t, v, kx, offsets, X, dX, sc)
+    axle_x_factors(t, v, kx, offsets, phi_tab, dphi_tab, X, dX, sc)
     A = ws[: na * M].reshape((na, M))
     Ad = ws[na * M : 2 * na * M].reshape((na, M))
     u = ws[2 * na * M : 2 * na * M + na]
@@ -348,7 +476,8 @@ def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, fricti
     the stored observation at which the state stopped being finite (the last one stored).
     """
     fv, iv = veh
-    kx, Yc, omega2, inv_mass, damp = slab
+    kx, Yc, omega2, inv_mass, damp = slab[0], slab[1], slab[2], slab[3], slab[4]
+    phi_tab, dphi_tab = slab_tables(slab)
     n = iv[0]
     nm = iv[1]
     na = iv[2]
@@ -399,7 +528,7 @@ def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, fricti
         for i in range(ns + 1):
             t = t1 if i == ns else t0 + i * h
             if i % RESYNC_STEPS == 0 or i == ns:
-                x_factors(t, v, kx, offsets, X0, dX0, sc0)
+                axle_x_factors(t, v, kx, offsets, phi_tab, dphi_tab, X0, dX0, sc0)
             else:
                 X0[:, :] = X1
                 dX0[:, :] = dX1
@@ -431,8 +560,10 @@ def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, fricti
                 iobs += 1
             if i == ns:
                 break
-            rotate_x_factors(sc0, cd, sd, kx, Xh, dXh, sch)
-            rotate_x_factors(sch, cd, sd, kx, X1, dX1, sc1)
+            t_next = t1 if i + 1 == ns else t0 + (i + 1) * h
+            advance_x_factors(
+                t_next, h, v, kx, offsets, phi_tab, dphi_tab, sc0, cd, sd, Xh, dXh, sch, X1, dX1, sc1
+            )
             for l in range(ny):  # noqa: E741
                 yt[l] = y[l] + 0.5 * h * k1[l]
             rhs_x(

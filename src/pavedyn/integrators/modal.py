@@ -32,14 +32,14 @@ from numpy.typing import NDArray
 from pavedyn.integrators.kernels import (
     RESYNC_STEPS,
     accumulate,
+    advance_x_factors,
+    axle_x_factors,
     jit_borrow,
     member_forces,
     n_observations,
     new_stats,
     road_under_axles,
-    rotate_x_factors,
     vehicle_rates,
-    x_factors,
 )
 
 # Rows of the per-mode coefficient array, per segment.
@@ -270,6 +270,8 @@ def passage_modal(
     v,
     veh,
     kx,
+    phi_tab,
+    dphi_tab,
     Y,
     Xmid,
     Ymid,
@@ -365,7 +367,7 @@ def passage_modal(
         for i in range(ns + 1):
             t = t1 if i == ns else t0 + i * h
             if i % RESYNC_STEPS == 0 or i == ns:
-                x_factors(t, v, kx, offsets, X0, dX0, sc0)
+                axle_x_factors(t, v, kx, offsets, phi_tab, dphi_tab, X0, dX0, sc0)
             else:
                 X0[:, :] = X1
                 dX0[:, :] = dX1
@@ -402,8 +404,10 @@ def passage_modal(
             if i == ns:
                 break
 
-            rotate_x_factors(sc0, cd, sd, kx, Xh, dXh, sch)
-            rotate_x_factors(sch, cd, sd, kx, X1, dX1, sc1)
+            t_next = t1 if i + 1 == ns else t0 + (i + 1) * h
+            advance_x_factors(
+                t_next, h, v, kx, offsets, phi_tab, dphi_tab, sc0, cd, sd, Xh, dXh, sch, X1, dX1, sc1
+            )
             _modal_load(P0, eps, X0, F0)
             for j in range(na):
                 if i == 0:

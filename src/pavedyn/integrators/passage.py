@@ -181,7 +181,7 @@ def modal_coefficients(
     system: CoupledSystem, sched: Schedule, steps: NDArray[np.int64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Per-segment coefficients of :func:`pavedyn.integrators.modal.passage_modal`."""
-    _, Yc, omega2, inv_mass, damp = system.slab_arrays
+    _, Yc, omega2, inv_mass, damp = system.slab_arrays[:5]
     if not np.all(Yc == Yc[0]):
         raise ValueError("the modal integrator needs every axle on one wheel path y_track")
     h = np.diff(sched.breaks) / steps
@@ -214,6 +214,7 @@ def integrate_modal(
     Xmid, Ymid = system.mid_factors
     ref = _stat_reference(system)
     kx, Yc = system.slab_arrays[0], system.slab_arrays[1]
+    phi_tab, dphi_tab = kernels.slab_tables(system.slab_arrays)
     t, w, P, r, seg, stat, status, iters = modal.passage_modal(
         system.initial_state(r0),
         sched.breaks,
@@ -222,6 +223,8 @@ def integrate_modal(
         float(speed),
         kernels.pack_vehicle(system.vehicle_arrays),
         kx,
+        phi_tab,
+        dphi_tab,
         np.ascontiguousarray(Yc[0]),
         Xmid,
         Ymid,
@@ -257,7 +260,7 @@ def integrate_ivp(
     Xmid, Ymid = system.mid_factors
     tanh = system.friction_law == "tanh"
     n_axles = system.vehicle.offsets.size
-    ws = np.zeros(kernels.scratch_size(n_axles, system.vehicle.k.size, system.basis.M))
+    ws = np.zeros(kernels.scratch_size(n_axles, system.vehicle.k.size, slab[0].size))
     P = np.empty(n_axles)
     y = system.initial_state(r0)
     ts, ws_, Ps, rs, segs = [], [], [], [], []
