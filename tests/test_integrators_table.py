@@ -87,3 +87,13 @@ def test_tabulated_slab_arrays_rejects_bad_shapes() -> None:
         tabulated_slab_arrays(np.zeros((2, 1)), np.zeros((2, 1)), [1.0, 2.0], 1.0, 0.1, 3, lx=6.0)
     with pytest.raises(ValueError, match="omega2"):
         tabulated_slab_arrays(np.zeros((2, 5)), np.zeros((2, 5)), [1.0], 1.0, 0.1, 3, lx=6.0)
+
+
+def test_rk4_stability_limit_of_the_table_equals_the_sine_basis() -> None:
+    # The slab eigenvalues come from the kernels' arrays; the table of the sine basis has crest
+    # factor max φ² = sin²(nπy/ly) ≤ 1 per mode, so its limit is at least the sine basis's (whose
+    # bound takes 1), equal when every mode's crest lies on the path (y = ly/2, N = 1).
+    from pavedyn.integrators import check_rk4_step
+
+    system = _system(4, 1)
+    assert check_rk4_step(_tabulated(system), 1e-5) == pytest.approx(check_rk4_step(system, 1e-5), rel=1e-6)

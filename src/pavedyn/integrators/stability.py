@@ -8,6 +8,7 @@ from scipy import linalg
 
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import StepTooLargeError
+from pavedyn.integrators import kernels
 
 
 def rk4_amplification(z: NDArray[np.complex128]) -> NDArray[np.float64]:
@@ -32,14 +33,21 @@ def vehicle_eigenvalues(system: CoupledSystem) -> NDArray[np.complex128]:
 
 def slab_eigenvalues(system: CoupledSystem) -> NDArray[np.complex128]:
     """Eigenvalues [1/s] of the slab modes, each stiffened and damped by every tyre standing on it
-    at the crest of the mode (an upper bound of the coupling through the massless contact points)."""
-    b = system.basis
+    at the crest of the mode (an upper bound of the coupling through the massless contact points).
+
+    Taken from the kernels' slab arrays (ω², 1/modal mass, 2·ω_b), so any basis the kernels take is
+    covered: the crest factor max φ² along the wheel path is 1 for the sine basis (|X_m·Y_n| ≤ 1) and
+    the table's largest φ_k² for a tabulated one."""
+    slab = system.slab_arrays
+    omega2, inv_mass, damp = slab[2], slab[3], slab[4]
+    phi_tab, _ = kernels.slab_tables(slab)
+    crest = (phi_tab**2).max(axis=1)[:, None] if phi_tab.shape[1] > 0 else 1.0
     v = system.vehicle
     tyres = v.tyre_of_axle[v.tyre_of_axle >= 0]
-    k_add = float(v.k[tyres].sum()) / b.modal_mass
-    c_add = float(v.b[tyres].sum()) / b.modal_mass
-    w2 = (b.omega2 + k_add).ravel()
-    c = (2.0 * b.plate.omega_b + c_add).ravel()
+    k_add = float(v.k[tyres].sum()) * crest * inv_mass
+    c_add = float(v.b[tyres].sum()) * crest * inv_mass
+    w2 = (omega2 + k_add).ravel()
+    c = (damp + c_add).ravel()
     disc = np.sqrt((0.25 * c**2 - w2).astype(complex))
     return np.concatenate([-0.5 * c + disc, -0.5 * c - disc])
 
@@ -72,7 +80,7 @@ def check_rk4_step(system: CoupledSystem, dt: float) -> float:
     if dt > limit:
         raise StepTooLargeError(
             f"time step dt = {dt:g} s exceeds the RK4 stability limit {limit:.3g} s of this system "
-            f"(slab modes {system.basis.M}×{system.basis.N}, vehicle {system.vehicle.model.name!r}, "
+            f"({system.n_modes} slab modes, vehicle {system.vehicle.model.name!r}, "
             "friction band included); reduce dt"
         )
     return limit
