@@ -81,3 +81,53 @@ def test_ivp_path_still_agrees_and_has_stats() -> None:
     # RK4 at 1e-4 s and RK45 at rtol 1e-8 agree far inside the issue's 0.1 % on every summary value.
     assert a.stats.w_mid_max == pytest.approx(b.stats.w_mid_max, rel=1e-6)
     np.testing.assert_allclose(a.stats.P_max - a.stats.P_min, b.stats.P_max - b.stats.P_min, rtol=1e-6)
+
+
+# Summary values (w_max, w_mean, w_std [m], ΔF3, ΔF4, ΔF5 [N]) printed by the kernel of commit 4ef9759,
+# before the no-refcount pieces, the dense B and the size-specialised right-hand side (issue 5).
+_GOLDEN_4EF9759 = {
+    (1, 1, "a", 5.0): [
+        7.26007110116011e-05,
+        3.616135720632968e-05,
+        2.1092229579131917e-05,
+        6888.755964739601,
+        3164.0277891549194,
+        3164.0277891549194,
+    ],  # noqa: E501
+    (1, 1, "b", 60.0): [
+        7.414200507178667e-05,
+        3.6390839647596096e-05,
+        2.1537293215285193e-05,
+        6899.409011126354,
+        3146.7034852454744,
+        3146.322905444358,
+    ],  # noqa: E501
+    (1, 1, "a", 130.0): [
+        7.493741304004541e-05,
+        3.6682478909945296e-05,
+        2.0744803253245223e-05,
+        6823.821704968563,
+        3023.0090924397227,
+        3053.9552145254784,
+    ],  # noqa: E501
+    (3, 2, "b", 90.0): [
+        8.668636049033979e-05,
+        3.214859983516416e-05,
+        2.643336978011366e-05,
+        6915.838710041895,
+        3185.725204763461,
+        3192.589880571446,
+    ],  # noqa: E501
+}
+
+
+@pytest.mark.parametrize("key", list(_GOLDEN_4EF9759))
+def test_fast_kernel_summary_unchanged_since_4ef9759(key: tuple[int, int, str, float]) -> None:
+    # The rewrites kept the arithmetic and its order: the 104 passages of the paper study (1×1 and
+    # 3×2) came out bit-identical; asserted to 1e-12 relative, the bound issue 5 sets.
+    M, N, variant, kmh = key
+    r0 = R0 if variant == "a" else [0.01, -0.003, 0.0, 0.0, 0.0]
+    st = integrate_rk4(_system(M, N), kmh / 3.6, r0, 1e-4, dt_out=1e-3).stats
+    assert st is not None
+    got = [st.w_mid_max, st.w_mid_mean, st.w_mid_std, *(st.P_max - st.P_min)]
+    np.testing.assert_allclose(got, _GOLDEN_4EF9759[key], rtol=1e-12, atol=0)

@@ -50,6 +50,7 @@ _jit = njit(cache=True, error_model="numpy")
 # must not create arrays, which these do not.
 _NO_NRT: dict[str, Any] = {"_nrt": False}  # not in numba's typing stubs
 jit_borrow = njit(cache=True, error_model="numpy", **_NO_NRT)
+jit_borrow_inline = njit(cache=True, error_model="numpy", inline="always", **_NO_NRT)
 
 # Observation statistics accumulated in the kernels, per quantity (w_mid, then each axle load):
 # [max, min, ∫(f - f_ref) dt, ∫(f - f_ref)² dt] with trapezoid weights inside each segment.
@@ -226,36 +227,27 @@ def pack_vehicle(vehicle_arrays: tuple[Any, ...]) -> tuple[NDArray[np.float64], 
 
     Two flat arrays instead of a tuple of ten: every array taken out of a tuple inside a compiled
     loop costs an atomic reference count, which here cost more than the arithmetic. B is stored
-    sparse, by rows (for d = B·r) and by columns (for Bᵀ·s): a member touches two or three dofs.
+    dense, row-major: a vehicle has a handful of members and dofs, and the dense products ran in half
+    the time of sparse ones (whose index loads form a chain of dependent loads); summed in the same
+    order with exact zeros, they give the same bits.
 
-    ``iv = [n, nm, na, nnz, member_axle (nm), tyre_of_axle (na), row_ptr (nm+1), row_col (nnz),
-    col_ptr (n+1), col_row (nnz)]``;
-    ``fv = [mass⁻¹ (n), k (nm), b (nm), friction (nm), ḋc (nm), G (na), offsets (na),
-    row_val (nnz), col_val (nnz)]``.
+    ``iv = [n, nm, na, 0, member_axle (nm), tyre_of_axle (na)]``;
+    ``fv = [mass⁻¹ (n), k (nm), b (nm), friction (nm), ḋc (nm), G (na), offsets (na), B (nm·n)]``.
     """
     minv, B, k, b, fric, fdc, member_axle, tyre_of_axle, G, offsets = vehicle_arrays
     B = np.asarray(B, dtype=np.float64)
     nm, n = B.shape
-    rows, cols = np.nonzero(B)
-    row_ptr = np.searchsorted(rows, np.arange(nm + 1))
-    order = np.lexsort((rows, cols))
-    col_ptr = np.searchsorted(cols[order], np.arange(n + 1))
     na = len(G)
-    iv = np.concatenate(
-        [[n, nm, na, rows.size], member_axle, tyre_of_axle, row_ptr, cols, col_ptr, rows[order]]
-    ).astype(np.int64)
-    fv = np.concatenate(
-        [minv, k, b, fric, fdc, G, offsets, B[rows, cols], B[rows[order], cols[order]]]
-    ).astype(np.float64)
+    iv = np.concatenate([[n, nm, na, 0], member_axle, tyre_of_axle]).astype(np.int64)
+    fv = np.concatenate([minv, k, b, fric, fdc, G, offsets, B.ravel()]).astype(np.float64)
     return fv, iv
 
 
-@jit_borrow
-def road_under_axles(X, dX, A, Ad, v, eps, u, ud):
-    """Road surface under each axle (MODEL.md §3): u_j = -w(x_j), u̇_j = -(∂w/∂t + v·∂w/∂x) on the
-    slab, 0 on rigid ground. ``A[j, m] = Σ_n Y_n(y_j)·q_mn``, ``Ad[j, m]`` the same with q̇."""
-    M = X.shape[1]
-    for j in range(eps.size):
+@jit_borrow_inline
+def road_sized(X, dX, A, Ad, v, eps, u, ud, na, M):
+    """:func:`road_under_axles` for ``na`` axles and ``M`` x-factors given (constants in the
+    specialised right-hand side)."""
+    for j in range(na):
         if eps[j] == 0.0:
             u[j] = 0.0
             ud[j] = 0.0
@@ -269,31 +261,32 @@ def road_under_axles(X, dX, A, Ad, v, eps, u, ud):
         ud[j] = -wd
 
 
-@jit_borrow
-def member_forces(y, u, ud, fv, iv, friction_tanh, s, P):
-    """Member forces ``s`` (tension positive) [N] and axle loads ``P`` (downwards positive) [N] for
-    the vehicle state ``y[:2n] = [r, ṙ]`` on the road ``u``, ``u̇`` (MODEL.md §1):
-    d = B·r − u_c, s = k·d + b·ḋ + f·clip(ḋ/ḋc, −1, 1) (or tanh), P = G − s_tyre."""
-    n = iv[0]
-    nm = iv[1]
-    na = iv[2]
+@jit_borrow_inline
+def road_under_axles(X, dX, A, Ad, v, eps, u, ud):
+    """Road surface under each axle (MODEL.md §3): u_j = -w(x_j), u̇_j = -(∂w/∂t + v·∂w/∂x) on the
+    slab, 0 on rigid ground. ``A[j, m] = Σ_n Y_n(y_j)·q_mn``, ``Ad[j, m]`` the same with q̇."""
+    road_sized(X, dX, A, Ad, v, eps, u, ud, eps.size, X.shape[1])
+
+
+@jit_borrow_inline
+def member_forces_sized(y, u, ud, fv, iv, friction_tanh, s, P, n, nm, na):
+    """:func:`member_forces` with the vehicle's sizes given (constants in the specialised
+    right-hand side, so that the compiler unrolls the small loops)."""
     i_ma = 4
     i_ta = i_ma + nm
-    i_rp = i_ta + na
-    i_rc = i_rp + nm + 1
     f_k = n
     f_b = f_k + nm
     f_f = f_b + nm
     f_dc = f_f + nm
     f_G = f_dc + nm
-    f_rv = f_G + 2 * na
+    f_B = f_G + 2 * na
     for i in range(nm):
         d = 0.0
         dd = 0.0
-        for p in range(iv[i_rp + i], iv[i_rp + i + 1]):
-            c = iv[i_rc + p]
-            d += fv[f_rv + p] * y[c]
-            dd += fv[f_rv + p] * y[n + c]
+        row = f_B + i * n
+        for c in range(n):
+            d += fv[row + c] * y[c]
+            dd += fv[row + c] * y[n + c]
         ja = iv[i_ma + i]
         if ja >= 0:
             d -= u[ja]
@@ -312,22 +305,30 @@ def member_forces(y, u, ud, fv, iv, friction_tanh, s, P):
         P[j] = fv[f_G + j] - s[it] if it >= 0 else fv[f_G + j]
 
 
-@jit_borrow
-def vehicle_rates(y, s, fv, iv, dy):
-    """dy[:n] = ṙ, dy[n:2n] = r̈ = M⁻¹·(−Bᵀ·s) (MODEL.md §1)."""
-    n = iv[0]
-    nm = iv[1]
-    na = iv[2]
-    nnz = iv[3]
-    i_cp = 4 + 2 * nm + na + 1 + nnz
-    i_cr = i_cp + n + 1
-    f_cv = n + 4 * nm + 2 * na + nnz
+@jit_borrow_inline
+def vehicle_rates_sized(y, s, fv, dy, n, nm, na):
+    """:func:`vehicle_rates` with the vehicle's sizes given."""
+    f_B = n + 4 * nm + 2 * na
     for l in range(n):  # noqa: E741
         dy[l] = y[n + l]
         acc = 0.0
-        for p in range(iv[i_cp + l], iv[i_cp + l + 1]):
-            acc -= fv[f_cv + p] * s[iv[i_cr + p]]
+        for i in range(nm):
+            acc -= fv[f_B + i * n + l] * s[i]
         dy[n + l] = acc * fv[l]
+
+
+@jit_borrow_inline
+def member_forces(y, u, ud, fv, iv, friction_tanh, s, P):
+    """Member forces ``s`` (tension positive) [N] and axle loads ``P`` (downwards positive) [N] for
+    the vehicle state ``y[:2n] = [r, ṙ]`` on the road ``u``, ``u̇`` (MODEL.md §1):
+    d = B·r − u_c, s = k·d + b·ḋ + f·clip(ḋ/ḋc, −1, 1) (or tanh), P = G − s_tyre."""
+    member_forces_sized(y, u, ud, fv, iv, friction_tanh, s, P, iv[0], iv[1], iv[2])
+
+
+@jit_borrow_inline
+def vehicle_rates(y, s, fv, iv, dy):
+    """dy[:n] = ṙ, dy[n:2n] = r̈ = M⁻¹·(−Bᵀ·s) (MODEL.md §1)."""
+    vehicle_rates_sized(y, s, fv, dy, iv[0], iv[1], iv[2])
 
 
 def vehicle_offsets(veh: tuple[NDArray[np.float64], NDArray[np.int64]]) -> NDArray[np.float64]:
@@ -342,18 +343,35 @@ def scratch_size(n_axles, n_members, M):
     return n_axles * (2 * M + 2) + n_members
 
 
-@jit_borrow
-def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, dy, P, A, Ad, u, ud, s):
-    """The coupled right-hand side with the x-factors ``X``, ``dX`` (n_axles, M) of the axles'
-    current positions given; writes ẏ into ``dy`` and the axle loads [N] into ``P``.
-
-    ``eps[j]`` is 1.0 while axle j is on the slab, else 0.0. Scratch: ``A``, ``Ad`` (n_axles, M),
-    ``u``, ``ud`` (n_axles,), ``s`` (n_members,).
-    """
-    n = iv[0]
-    na = eps.size
-    M = omega2.shape[0]
-    N = omega2.shape[1]
+@jit_borrow_inline
+def rhs_sized(
+    y,
+    X,
+    dX,
+    eps,
+    v,
+    fv,
+    iv,
+    Yc,
+    omega2,
+    inv_mass,
+    damp,
+    friction_tanh,
+    dy,
+    P,
+    A,
+    Ad,
+    u,
+    ud,
+    s,
+    n,
+    nm,
+    na,
+    M,
+    N,
+):
+    """:func:`rhs_x` with the sizes given: the vehicle's dofs ``n``, members ``nm``, axles ``na``,
+    the slab's ``M``×``N`` modes."""
     MN = M * N
     o_q = 2 * n
     o_qd = o_q + MN
@@ -369,9 +387,9 @@ def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, d
                 ad += y[o_qd + m * N + nn] * Yc[j, nn]
             A[j, m] = a
             Ad[j, m] = ad
-    road_under_axles(X, dX, A, Ad, v, eps, u, ud)
-    member_forces(y, u, ud, fv, iv, friction_tanh, s, P)
-    vehicle_rates(y, s, fv, iv, dy)
+    road_sized(X, dX, A, Ad, v, eps, u, ud, na, M)
+    member_forces_sized(y, u, ud, fv, iv, friction_tanh, s, P, n, nm, na)
+    vehicle_rates_sized(y, s, fv, dy, n, nm, na)
 
     # Slab modes (MODEL.md §2): q̈ = Σ_j ε_j·P_j·X_m(x_j)·Y_n(y_j)/m_mn − 2ω_b·q̇ − ω²·q.
     for m in range(M):
@@ -386,6 +404,109 @@ def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, d
             a = P[j] * X[j, m]
             for nn in range(N):
                 dy[o_qd + m * N + nn] += a * Yc[j, nn] * inv_mass[m, nn]
+
+
+# Sizes for which rhs_x has a specialised copy, the small loops unrolled by the compiler (their
+# overhead was most of its time): the Tatra 815 plane model (5 dofs, 5 members, 3 axles) with the
+# paper's one slab mode, or with any M×N.
+SPECIALISED_VEHICLE = (5, 5, 3)
+
+
+@jit_borrow
+def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, dy, P, A, Ad, u, ud, s):
+    """The coupled right-hand side with the x-factors ``X``, ``dX`` (n_axles, M) of the axles'
+    current positions given; writes ẏ into ``dy`` and the axle loads [N] into ``P``.
+
+    ``eps[j]`` is 1.0 while axle j is on the slab, else 0.0. Scratch: ``A``, ``Ad`` (n_axles, M),
+    ``u``, ``ud`` (n_axles,), ``s`` (n_members,).
+    """
+    n = iv[0]
+    nm = iv[1]
+    na = eps.size
+    M = omega2.shape[0]
+    N = omega2.shape[1]
+    if n == 5 and nm == 5 and na == 3:
+        if M == 1 and N == 1:
+            rhs_sized(
+                y,
+                X,
+                dX,
+                eps,
+                v,
+                fv,
+                iv,
+                Yc,
+                omega2,
+                inv_mass,
+                damp,
+                friction_tanh,
+                dy,
+                P,
+                A,
+                Ad,
+                u,
+                ud,
+                s,
+                5,
+                5,
+                3,
+                1,
+                1,
+            )
+        else:
+            rhs_sized(
+                y,
+                X,
+                dX,
+                eps,
+                v,
+                fv,
+                iv,
+                Yc,
+                omega2,
+                inv_mass,
+                damp,
+                friction_tanh,
+                dy,
+                P,
+                A,
+                Ad,
+                u,
+                ud,
+                s,
+                5,
+                5,
+                3,
+                M,
+                N,
+            )
+    else:
+        rhs_sized(
+            y,
+            X,
+            dX,
+            eps,
+            v,
+            fv,
+            iv,
+            Yc,
+            omega2,
+            inv_mass,
+            damp,
+            friction_tanh,
+            dy,
+            P,
+            A,
+            Ad,
+            u,
+            ud,
+            s,
+            n,
+            nm,
+            na,
+            M,
+            N,
+        )
 
 
 @_jit
