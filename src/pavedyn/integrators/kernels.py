@@ -509,6 +509,258 @@ def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, d
         )
 
 
+@jit_borrow_inline
+def rk4_stages_sized(
+    y,
+    yt,
+    k1,
+    k2,
+    k3,
+    k4,
+    h,
+    Xh,
+    dXh,
+    X1,
+    dX1,
+    eps,
+    v,
+    fv,
+    iv,
+    Yc,
+    omega2,
+    inv_mass,
+    damp,
+    friction_tanh,
+    Pt,
+    A,
+    Ad,
+    u,
+    ud,
+    s,
+    dims,
+):
+    """:func:`rk4_stages` with the sizes ``dims = (n, nm, na, M, N)`` given (see :func:`rhs_sized`;
+    one tuple, since a call of more than 30 arguments cannot be inlined)."""
+    n, nm, na, M, N = dims
+    ny = 2 * n + 2 * M * N
+    for l in range(ny):  # noqa: E741
+        yt[l] = y[l] + 0.5 * h * k1[l]
+    rhs_sized(
+        yt,
+        Xh,
+        dXh,
+        eps,
+        v,
+        fv,
+        iv,
+        Yc,
+        omega2,
+        inv_mass,
+        damp,
+        friction_tanh,
+        k2,
+        Pt,
+        A,
+        Ad,
+        u,
+        ud,
+        s,
+        n,
+        nm,
+        na,
+        M,
+        N,
+    )
+    for l in range(ny):  # noqa: E741
+        yt[l] = y[l] + 0.5 * h * k2[l]
+    rhs_sized(
+        yt,
+        Xh,
+        dXh,
+        eps,
+        v,
+        fv,
+        iv,
+        Yc,
+        omega2,
+        inv_mass,
+        damp,
+        friction_tanh,
+        k3,
+        Pt,
+        A,
+        Ad,
+        u,
+        ud,
+        s,
+        n,
+        nm,
+        na,
+        M,
+        N,
+    )
+    for l in range(ny):  # noqa: E741
+        yt[l] = y[l] + h * k3[l]
+    rhs_sized(
+        yt,
+        X1,
+        dX1,
+        eps,
+        v,
+        fv,
+        iv,
+        Yc,
+        omega2,
+        inv_mass,
+        damp,
+        friction_tanh,
+        k4,
+        Pt,
+        A,
+        Ad,
+        u,
+        ud,
+        s,
+        n,
+        nm,
+        na,
+        M,
+        N,
+    )
+    for l in range(ny):  # noqa: E741
+        y[l] += h / 6.0 * (k1[l] + 2.0 * k2[l] + 2.0 * k3[l] + k4[l])
+
+
+@jit_borrow
+def rk4_stages(
+    y,
+    yt,
+    k1,
+    k2,
+    k3,
+    k4,
+    h,
+    Xh,
+    dXh,
+    X1,
+    dX1,
+    eps,
+    v,
+    fv,
+    iv,
+    Yc,
+    omega2,
+    inv_mass,
+    damp,
+    friction_tanh,
+    Pt,
+    A,
+    Ad,
+    u,
+    ud,
+    s,
+):
+    """The rest of a classical RK4 step of ``h`` [s] from ``y`` (in place) given its first stage
+    ``k1``: stages 2 and 3 at the midpoint x-factors ``Xh``, 4 at the end ones ``X1``. Dispatches to
+    the specialised sizes like :func:`rhs_x`."""
+    n = iv[0]
+    nm = iv[1]
+    na = eps.size
+    M = omega2.shape[0]
+    N = omega2.shape[1]
+    if n == 5 and nm == 5 and na == 3:
+        if M == 1 and N == 1:
+            rk4_stages_sized(
+                y,
+                yt,
+                k1,
+                k2,
+                k3,
+                k4,
+                h,
+                Xh,
+                dXh,
+                X1,
+                dX1,
+                eps,
+                v,
+                fv,
+                iv,
+                Yc,
+                omega2,
+                inv_mass,
+                damp,
+                friction_tanh,
+                Pt,
+                A,
+                Ad,
+                u,
+                ud,
+                s,
+                (5, 5, 3, 1, 1),
+            )
+        else:
+            rk4_stages_sized(
+                y,
+                yt,
+                k1,
+                k2,
+                k3,
+                k4,
+                h,
+                Xh,
+                dXh,
+                X1,
+                dX1,
+                eps,
+                v,
+                fv,
+                iv,
+                Yc,
+                omega2,
+                inv_mass,
+                damp,
+                friction_tanh,
+                Pt,
+                A,
+                Ad,
+                u,
+                ud,
+                s,
+                (5, 5, 3, M, N),
+            )
+    else:
+        rk4_stages_sized(
+            y,
+            yt,
+            k1,
+            k2,
+            k3,
+            k4,
+            h,
+            Xh,
+            dXh,
+            X1,
+            dX1,
+            eps,
+            v,
+            fv,
+            iv,
+            Yc,
+            omega2,
+            inv_mass,
+            damp,
+            friction_tanh,
+            Pt,
+            A,
+            Ad,
+            u,
+            ud,
+            s,
+            (n, nm, na, M, N),
+        )
+
+
 @_jit
 def rhs(t, y, eps, v, veh, slab, friction_tanh, dy, P, ws):
     """Write ẏ at time ``t`` [s] into ``dy`` and the axle loads P_j (downwards positive) [N] into ``P``.
@@ -685,77 +937,10 @@ def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, fricti
             advance_x_factors(
                 t_next, h, v, kx, offsets, phi_tab, dphi_tab, sc0, cd, sd, Xh, dXh, sch, X1, dX1, sc1
             )
-            for l in range(ny):  # noqa: E741
-                yt[l] = y[l] + 0.5 * h * k1[l]
-            rhs_x(
-                yt,
-                Xh,
-                dXh,
-                eps,
-                v,
-                fv,
-                iv,
-                Yc,
-                omega2,
-                inv_mass,
-                damp,
-                friction_tanh,
-                k2,
-                Pt,
-                A,
-                Ad,
-                u,
-                ud,
-                s,
-            )
-            for l in range(ny):  # noqa: E741
-                yt[l] = y[l] + 0.5 * h * k2[l]
-            rhs_x(
-                yt,
-                Xh,
-                dXh,
-                eps,
-                v,
-                fv,
-                iv,
-                Yc,
-                omega2,
-                inv_mass,
-                damp,
-                friction_tanh,
-                k3,
-                Pt,
-                A,
-                Ad,
-                u,
-                ud,
-                s,
-            )
-            for l in range(ny):  # noqa: E741
-                yt[l] = y[l] + h * k3[l]
-            rhs_x(
-                yt,
-                X1,
-                dX1,
-                eps,
-                v,
-                fv,
-                iv,
-                Yc,
-                omega2,
-                inv_mass,
-                damp,
-                friction_tanh,
-                k4,
-                Pt,
-                A,
-                Ad,
-                u,
-                ud,
-                s,
-            )
-            for l in range(ny):  # noqa: E741
-                y[l] += h / 6.0 * (k1[l] + 2.0 * k2[l] + 2.0 * k3[l] + k4[l])
+            rk4_stages(
+                y, yt, k1, k2, k3, k4, h, Xh, dXh, X1, dX1, eps, v, fv, iv, Yc, omega2, inv_mass, damp,
+                friction_tanh, Pt, A, Ad, u, ud, s,
+            )  # fmt: skip
     return t_out, w_out, P_out, r_out, seg_out, stat, -1
 
 
