@@ -93,7 +93,7 @@ _GOLDEN_4EF9759 = {
         6888.755964739601,
         3164.0277891549194,
         3164.0277891549194,
-    ],  # noqa: E501
+    ],
     (1, 1, "b", 60.0): [
         7.414200507178667e-05,
         3.6390839647596096e-05,
@@ -101,7 +101,7 @@ _GOLDEN_4EF9759 = {
         6899.409011126354,
         3146.7034852454744,
         3146.322905444358,
-    ],  # noqa: E501
+    ],
     (1, 1, "a", 130.0): [
         7.493741304004541e-05,
         3.6682478909945296e-05,
@@ -109,7 +109,7 @@ _GOLDEN_4EF9759 = {
         6823.821704968563,
         3023.0090924397227,
         3053.9552145254784,
-    ],  # noqa: E501
+    ],
     (3, 2, "b", 90.0): [
         8.668636049033979e-05,
         3.214859983516416e-05,
@@ -117,7 +117,7 @@ _GOLDEN_4EF9759 = {
         6915.838710041895,
         3185.725204763461,
         3192.589880571446,
-    ],  # noqa: E501
+    ],
 }
 
 
@@ -131,3 +131,21 @@ def test_fast_kernel_summary_unchanged_since_4ef9759(key: tuple[int, int, str, f
     assert st is not None
     got = [st.w_mid_max, st.w_mid_mean, st.w_mid_std, *(st.P_max - st.P_min)]
     np.testing.assert_allclose(got, _GOLDEN_4EF9759[key], rtol=1e-12, atol=0)
+
+
+def test_store_q_gives_the_modal_coordinates_of_every_observation() -> None:
+    # q at each observation reproduces the stored mid-slab deflection through the mode shapes
+    # (w = Σ X_m(lx/2)·Y_n(ly/2)·q_mn, the kernels' own sum: round-off), for RK4 and the modal
+    # integrator; without store_q, q is None and nothing else changes.
+    from pavedyn.integrators import integrate_modal
+
+    system = _system(3, 2)
+    Xmid, Ymid = system.mid_factors
+    weights = np.outer(Xmid, Ymid).ravel()
+    for integrate in (integrate_rk4, integrate_modal):
+        plain = integrate(system, 90 / 3.6, R0, 1e-4, dt_out=1e-3)
+        raw = integrate(system, 90 / 3.6, R0, 1e-4, dt_out=1e-3, store_q=True)
+        assert plain.q is None and raw.q is not None
+        assert raw.q.shape == (raw.t.size, 6)
+        np.testing.assert_array_equal(raw.w_mid, plain.w_mid)
+        np.testing.assert_allclose(raw.q @ weights, raw.w_mid, rtol=0, atol=1e-13 * np.abs(raw.w_mid).max())

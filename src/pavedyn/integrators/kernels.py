@@ -834,7 +834,9 @@ def new_stats(n_quantities):
 
 
 @_jit
-def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, friction_tanh, obs_every, ref):
+def passage_rk4(
+    y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, friction_tanh, obs_every, ref, q_out=None
+):
     """Fixed-step RK4 over the segments ``[breaks[s], breaks[s+1]]`` with ``seg_steps[s]`` steps each.
 
     Steps land on every break (entry and exit of each axle), so no load switches inside a step. The
@@ -846,7 +848,9 @@ def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, fricti
     and the segment ends are stored as observations.
 
     Returns (t, w_mid, P, r, segment, stat, status): ``status`` is -1 on success, else the index of
-    the stored observation at which the state stopped being finite (the last one stored).
+    the stored observation at which the state stopped being finite (the last one stored). With
+    ``q_out`` (shape (n_observations, n_modes)) the modal coordinates q of every observation are
+    written into it.
     """
     fv, iv = veh
     kx, Yc, omega2, inv_mass, damp = slab[0], slab[1], slab[2], slab[3], slab[4]
@@ -928,6 +932,9 @@ def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, fricti
                 for l in range(n):  # noqa: E741
                     r_out[iobs, l] = y[l]
                 seg_out[iobs] = sgi
+                if q_out is not None:
+                    for l in range(q_out.shape[1]):  # noqa: E741
+                        q_out[iobs, l] = y[o_q + l]
                 if not finite:
                     return t_out, w_out, P_out, r_out, seg_out, stat, iobs
                 iobs += 1

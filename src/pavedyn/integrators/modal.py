@@ -282,11 +282,13 @@ def passage_modal(
     ref,
     tol,
     max_iter,
+    q_out=None,
 ):
     """One passage by exact modal propagation (module docstring); arguments as
     :func:`pavedyn.integrators.kernels.passage_rk4`, plus the wheel path's y-factors ``Y`` (N,), the
     per-segment coefficients of :func:`segment_coefficients` (``coefs`` (n_seg, N_COEF, M, N),
-    ``contacts`` (n_seg, 4, 3, M)), the iteration's tolerance ``tol`` [N] and ``max_iter``.
+    ``contacts`` (n_seg, 4, 3, M)), the iteration's tolerance ``tol`` [N] and ``max_iter``; with
+    ``q_out`` (n_observations, M·N) the modal coordinates q (row-major (M, N)) of every observation.
 
     Returns (t, w_mid, P, r, segment, stat, status, iterations): ``iterations`` = [total, max per step,
     steps that hit ``max_iter``].
@@ -398,6 +400,10 @@ def passage_modal(
                 for l in range(n):  # noqa: E741
                     r_out[iobs, l] = yv[l]
                 seg_out[iobs] = sgi
+                if q_out is not None:
+                    for m in range(M):
+                        for nn in range(N):
+                            q_out[iobs, m * N + nn] = q[m, nn]
                 if not finite:
                     return t_out, w_out, P_out, r_out, seg_out, stat, iobs, iters
                 iobs += 1

@@ -107,6 +107,9 @@ class RawPassage:
             observations are decimated (``dt_out``).
         iterations: for :func:`integrate_modal`, the coupling iterations (total, most in one step,
             steps that reached ``max_iter``); None for the other integrators.
+        q: modal coordinates q at each observation [m per unit mode shape], shape (n, n_modes),
+            modes in the order of the slab arrays (row-major (M, N) for the sine basis); only with
+            ``store_q=True``, else None.
     """
 
     t: NDArray[np.float64]
@@ -118,6 +121,7 @@ class RawPassage:
     failed_at: int | None = None
     stats: PassageStats | None = None
     iterations: tuple[int, int, int] | None = None
+    q: NDArray[np.float64] | None = None
 
 
 def _obs_every(dt: float, dt_out: float | None) -> int:
@@ -141,17 +145,21 @@ def integrate_rk4(
     dt: float,
     *,
     dt_out: float | None = None,
+    store_q: bool = False,
 ) -> RawPassage:
     """One passage at ``speed`` [m/s] by fixed-step RK4 with steps of at most ``dt`` [s]; each
     segment between load switches is cut into equal steps.
 
     ``dt_out`` [s]: store an observation every ``floor(dt_out/dt)`` steps and at both ends of each
-    segment (None: every step). ``stats`` always covers every step.
+    segment (None: every step). ``stats`` always covers every step. ``store_q``: also keep the
+    modal coordinates of every observation (``RawPassage.q``).
     """
     sched = system.schedule(speed)
     steps = sched.steps(dt)
+    obs_every = _obs_every(dt, dt_out)
     Xmid, Ymid = system.mid_factors
     ref = _stat_reference(system)
+    q = _q_buffer(system, steps, obs_every, store_q)
     t, w, P, r, seg, stat, status = kernels.passage_rk4(
         system.initial_state(r0),
         sched.breaks,
@@ -163,18 +171,28 @@ def integrate_rk4(
         Xmid,
         Ymid,
         system.friction_law == "tanh",
-        _obs_every(dt, dt_out),
+        obs_every,
         ref,
+        q,
     )
-    return _raw(t, w, P, r, seg, stat, status, ref, sched)
+    return _raw(t, w, P, r, seg, stat, status, ref, sched, q)
 
 
-def _raw(t, w, P, r, seg, stat, status, ref, sched: Schedule) -> RawPassage:
+def _q_buffer(
+    system: CoupledSystem, steps: NDArray[np.int64], obs_every: int, store_q: bool
+) -> NDArray[np.float64] | None:
+    if not store_q:
+        return None
+    return np.empty((kernels.n_observations(steps, obs_every), system.n_modes))
+
+
+def _raw(t, w, P, r, seg, stat, status, ref, sched: Schedule, q=None) -> RawPassage:
     if status >= 0:
         end = int(status) + 1
-        return RawPassage(t[:end], w[:end], P[:end], r[:end], seg[:end], sched, int(status), None)
+        qs = None if q is None else q[:end]
+        return RawPassage(t[:end], w[:end], P[:end], r[:end], seg[:end], sched, int(status), None, q=qs)
     stats = PassageStats.from_sums(stat, ref, sched.duration)
-    return RawPassage(t, w, P, r, seg, sched, None, stats)
+    return RawPassage(t, w, P, r, seg, sched, None, stats, q=q)
 
 
 def modal_coefficients(
@@ -200,6 +218,7 @@ def integrate_modal(
     dt_out: float | None = None,
     tol: float = 1e-7,
     max_iter: int = 20,
+    store_q: bool = False,
 ) -> RawPassage:
     """One passage by exact modal propagation (:mod:`pavedyn.integrators.modal`) with steps of at
     most ``dt`` [s], landing on every load switch; the step is limited by the vehicle only.
@@ -208,10 +227,12 @@ def integrate_modal(
     no axle load changes by more than ``tol``; ``max_iter`` bounds it (steps that reach it are
     counted in ``RawPassage.iterations``). The default, 1e-7 N, is ~3e-12 of the static axle loads:
     a tighter one spends iterations on round-off (1e-9 N cost 0.4 iterations per step more and moved
-    the summary values by 1e-14 relative).
+    the summary values by 1e-14 relative). ``store_q`` as in :func:`integrate_rk4`.
     """
     sched = system.schedule(speed)
     steps = sched.steps(dt)
+    obs_every = _obs_every(dt, dt_out)
+    q = _q_buffer(system, steps, obs_every, store_q)
     coefs, contacts = modal_coefficients(system, sched, steps)
     Xmid, Ymid = system.mid_factors
     ref = _stat_reference(system)
@@ -233,12 +254,13 @@ def integrate_modal(
         coefs,
         contacts,
         system.friction_law == "tanh",
-        _obs_every(dt, dt_out),
+        obs_every,
         ref,
         float(tol),
         int(max_iter),
+        q,
     )
-    raw = _raw(t, w, P, r, seg, stat, status, ref, sched)
+    raw = _raw(t, w, P, r, seg, stat, status, ref, sched, q)
     return replace(raw, iterations=(int(iters[0]), int(iters[1]), int(iters[2])))
 
 
