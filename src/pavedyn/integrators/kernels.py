@@ -50,6 +50,8 @@ _jit = njit(cache=True, error_model="numpy")
 # must not create arrays, which these do not.
 _NO_NRT: dict[str, Any] = {"_nrt": False}  # not in numba's typing stubs
 jit_borrow = njit(cache=True, error_model="numpy", **_NO_NRT)
+# Inlined into their (no-refcount) callers so that sizes passed as constants specialise them; not
+# for pieces an NRT function calls, where inlining brings the reference counts back.
 jit_borrow_inline = njit(cache=True, error_model="numpy", inline="always", **_NO_NRT)
 
 # Observation statistics accumulated in the kernels, per quantity (w_mid, then each axle load):
@@ -261,7 +263,7 @@ def road_sized(X, dX, A, Ad, v, eps, u, ud, na, M):
         ud[j] = -wd
 
 
-@jit_borrow_inline
+@jit_borrow
 def road_under_axles(X, dX, A, Ad, v, eps, u, ud):
     """Road surface under each axle (MODEL.md §3): u_j = -w(x_j), u̇_j = -(∂w/∂t + v·∂w/∂x) on the
     slab, 0 on rigid ground. ``A[j, m] = Σ_n Y_n(y_j)·q_mn``, ``Ad[j, m]`` the same with q̇."""
@@ -317,18 +319,24 @@ def vehicle_rates_sized(y, s, fv, dy, n, nm, na):
         dy[n + l] = acc * fv[l]
 
 
-@jit_borrow_inline
+@jit_borrow
 def member_forces(y, u, ud, fv, iv, friction_tanh, s, P):
     """Member forces ``s`` (tension positive) [N] and axle loads ``P`` (downwards positive) [N] for
     the vehicle state ``y[:2n] = [r, ṙ]`` on the road ``u``, ``u̇`` (MODEL.md §1):
     d = B·r − u_c, s = k·d + b·ḋ + f·clip(ḋ/ḋc, −1, 1) (or tanh), P = G − s_tyre."""
-    member_forces_sized(y, u, ud, fv, iv, friction_tanh, s, P, iv[0], iv[1], iv[2])
+    if iv[0] == 5 and iv[1] == 5 and iv[2] == 3:  # SPECIALISED_VEHICLE
+        member_forces_sized(y, u, ud, fv, iv, friction_tanh, s, P, 5, 5, 3)
+    else:
+        member_forces_sized(y, u, ud, fv, iv, friction_tanh, s, P, iv[0], iv[1], iv[2])
 
 
-@jit_borrow_inline
+@jit_borrow
 def vehicle_rates(y, s, fv, iv, dy):
     """dy[:n] = ṙ, dy[n:2n] = r̈ = M⁻¹·(−Bᵀ·s) (MODEL.md §1)."""
-    vehicle_rates_sized(y, s, fv, dy, iv[0], iv[1], iv[2])
+    if iv[0] == 5 and iv[1] == 5 and iv[2] == 3:  # SPECIALISED_VEHICLE
+        vehicle_rates_sized(y, s, fv, dy, 5, 5, 3)
+    else:
+        vehicle_rates_sized(y, s, fv, dy, iv[0], iv[1], iv[2])
 
 
 def vehicle_offsets(veh: tuple[NDArray[np.float64], NDArray[np.int64]]) -> NDArray[np.float64]:
