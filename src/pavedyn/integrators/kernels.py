@@ -414,9 +414,10 @@ def rhs_sized(
                 dy[o_qd + m * N + nn] += a * Yc[j, nn] * inv_mass[m, nn]
 
 
-# Sizes for which rhs_x has a specialised copy, the small loops unrolled by the compiler (their
-# overhead was most of its time): the Tatra 815 plane model (5 dofs, 5 members, 3 axles) with the
-# paper's one slab mode, or with any M×N.
+# Sizes for which rhs_x and rk4_stages have a specialised copy, the small loops unrolled by the
+# compiler (their overhead was most of their time): the Tatra 815 plane model (5 dofs, 5 members,
+# 3 axles) with the paper's one slab mode. Each copy costs ~10 s of first compilation (cached
+# after), so there is no copy for M×N > 1, whose right-hand side the modes dominate anyway.
 SPECIALISED_VEHICLE = (5, 5, 3)
 
 
@@ -433,61 +434,33 @@ def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, d
     na = eps.size
     M = omega2.shape[0]
     N = omega2.shape[1]
-    if n == 5 and nm == 5 and na == 3:
-        if M == 1 and N == 1:
-            rhs_sized(
-                y,
-                X,
-                dX,
-                eps,
-                v,
-                fv,
-                iv,
-                Yc,
-                omega2,
-                inv_mass,
-                damp,
-                friction_tanh,
-                dy,
-                P,
-                A,
-                Ad,
-                u,
-                ud,
-                s,
-                5,
-                5,
-                3,
-                1,
-                1,
-            )
-        else:
-            rhs_sized(
-                y,
-                X,
-                dX,
-                eps,
-                v,
-                fv,
-                iv,
-                Yc,
-                omega2,
-                inv_mass,
-                damp,
-                friction_tanh,
-                dy,
-                P,
-                A,
-                Ad,
-                u,
-                ud,
-                s,
-                5,
-                5,
-                3,
-                M,
-                N,
-            )
+    if n == 5 and nm == 5 and na == 3 and M == 1 and N == 1:
+        rhs_sized(
+            y,
+            X,
+            dX,
+            eps,
+            v,
+            fv,
+            iv,
+            Yc,
+            omega2,
+            inv_mass,
+            damp,
+            friction_tanh,
+            dy,
+            P,
+            A,
+            Ad,
+            u,
+            ud,
+            s,
+            5,
+            5,
+            3,
+            1,
+            1,
+        )
     else:
         rhs_sized(
             y,
@@ -676,67 +649,36 @@ def rk4_stages(
     na = eps.size
     M = omega2.shape[0]
     N = omega2.shape[1]
-    if n == 5 and nm == 5 and na == 3:
-        if M == 1 and N == 1:
-            rk4_stages_sized(
-                y,
-                yt,
-                k1,
-                k2,
-                k3,
-                k4,
-                h,
-                Xh,
-                dXh,
-                X1,
-                dX1,
-                eps,
-                v,
-                fv,
-                iv,
-                Yc,
-                omega2,
-                inv_mass,
-                damp,
-                friction_tanh,
-                Pt,
-                A,
-                Ad,
-                u,
-                ud,
-                s,
-                (5, 5, 3, 1, 1),
-            )
-        else:
-            rk4_stages_sized(
-                y,
-                yt,
-                k1,
-                k2,
-                k3,
-                k4,
-                h,
-                Xh,
-                dXh,
-                X1,
-                dX1,
-                eps,
-                v,
-                fv,
-                iv,
-                Yc,
-                omega2,
-                inv_mass,
-                damp,
-                friction_tanh,
-                Pt,
-                A,
-                Ad,
-                u,
-                ud,
-                s,
-                (5, 5, 3, M, N),
-            )
+    if n == 5 and nm == 5 and na == 3 and M == 1 and N == 1:
+        rk4_stages_sized(
+            y,
+            yt,
+            k1,
+            k2,
+            k3,
+            k4,
+            h,
+            Xh,
+            dXh,
+            X1,
+            dX1,
+            eps,
+            v,
+            fv,
+            iv,
+            Yc,
+            omega2,
+            inv_mass,
+            damp,
+            friction_tanh,
+            Pt,
+            A,
+            Ad,
+            u,
+            ud,
+            s,
+            (5, 5, 3, 1, 1),
+        )
     else:
         rk4_stages_sized(
             y,
