@@ -4,7 +4,8 @@ This module holds the only copy of the coupled equations (MODEL.md §1–3). The
 pieces every integrator composes:
 
 - :func:`x_factors`: X_m(x) = sin(mπx/lx) and its x-derivative at each axle (one sin and one cos per
-  axle, the higher harmonics by the Chebyshev recurrence);
+  axle, the higher harmonics by the Chebyshev recurrence), or for a tabulated basis
+  :func:`x_factors_table` (cubic Hermite interpolation of φ_k(x, y_path) and ∂φ_k/∂x);
 - :func:`road_under_axles`: u_j = -w(x_j), u̇_j = -(∂w/∂t + v·∂w/∂x) from the y-contracted modal sums;
 - :func:`member_forces`: member forces s and axle loads P from the vehicle state and the road;
 - :func:`vehicle_rates`: ṙ and M⁻¹·(-Bᵀ·s);
@@ -17,8 +18,16 @@ integrator (:mod:`pavedyn.integrators.modal`) propagates the slab modes exactly 
 
 State layout: ``y = [r (n), ṙ (n), q (M·N), q̇ (M·N)]`` with ``q`` stored row-major as (M, N).
 Vehicle arrays (``veh``): mass⁻¹, B, k, b, friction, ḋc, member_axle, tyre_of_axle, G, offsets.
-Slab arrays (``slab``): kx (M,), Yc (n_axles, N) = Y_n(y_track of each axle), ω² (M, N),
-1/modal mass (M, N), 2·ω_b (M, N). The x wave numbers are harmonics, kx[m] = (m+1)·kx[0].
+Slab arrays (``slab``), a 7-tuple ``(kx, Yc, omega2, inv_mass, damp, phi_tab, dphi_tab)``:
+
+- sine basis: kx (M,) the x wave numbers, harmonics kx[m] = (m+1)·kx[0] [1/m]; Yc (n_axles, N) =
+  Y_n(y_track of each axle); ω² (M, N) [1/s²]; 1/modal mass (M, N) [1/kg]; 2·ω_b (M, N) [1/s];
+  phi_tab and dphi_tab empty, shape (0, 0).
+- tabulated (general) basis of M = n_modes shapes φ_k(x, y) along the wheel path, N = 1:
+  kx = full(M, lx) (the slab length [m], which the table's grid spans; no wave numbers), Yc = ones
+  (n_axles, 1), ω², 1/modal mass, 2·ω_b of shape (M, 1); phi_tab[k, i] = φ_k(x_i, y_path) [-],
+  dphi_tab[k, i] = ∂φ_k/∂x(x_i, y_path) [1/m] on x_i = i·lx/(nx − 1), i = 0..nx−1, nx ≥ 2 (see
+  :func:`tabulated_slab_arrays`). The x-factors are interpolated (cubic Hermite), never rotated.
 """
 
 from __future__ import annotations
@@ -27,11 +36,23 @@ from typing import Any
 
 import numpy as np
 from numba import njit
-from numpy.typing import NDArray
+from numba.extending import overload
+from numpy.typing import ArrayLike, NDArray
 
 # error_model="numpy": a division that could raise (Python's model) costs more than the rest of the
 # right-hand side, and no division here can be by zero (ḋc > 0, step h > 0).
 _jit = njit(cache=True, error_model="numpy")
+
+# The pieces called in the hot loops take arrays they neither allocate nor keep. Compiled without
+# numba's reference-counted runtime they skip the atomic incref/decref of every array argument on
+# entry and exit, which cost as much as all their arithmetic (half the RK4 kernel's time, measured
+# with ``perf``). ``_nrt`` is numba's own switch for this (its nopython flag "nrt"); such a function
+# must not create arrays, which these do not.
+_NO_NRT: dict[str, Any] = {"_nrt": False}  # not in numba's typing stubs
+jit_borrow = njit(cache=True, error_model="numpy", **_NO_NRT)
+# Inlined into their (no-refcount) callers so that sizes passed as constants specialise them; not
+# for pieces an NRT function calls, where inlining brings the reference counts back.
+jit_borrow_inline = njit(cache=True, error_model="numpy", inline="always", **_NO_NRT)
 
 # Observation statistics accumulated in the kernels, per quantity (w_mid, then each axle load):
 # [max, min, ∫(f - f_ref) dt, ∫(f - f_ref)² dt] with trapezoid weights inside each segment.
@@ -42,7 +63,7 @@ N_STAT = 4
 RESYNC_STEPS = 256
 
 
-@_jit
+@jit_borrow
 def chebyshev_row(s1, c1, k1, M, X, dX, j):
     """X[j, m] = sin((m+1)θ), dX[j, m] = (m+1)·k1·cos((m+1)θ), from s1 = sin θ, c1 = cos θ."""
     sp, cp = 0.0, 1.0
@@ -57,7 +78,7 @@ def chebyshev_row(s1, c1, k1, M, X, dX, j):
         sm, cm = sn, cn
 
 
-@_jit
+@jit_borrow
 def x_factors(t, v, kx, offsets, X, dX, sc):
     """X_m(x_j) and ∂X_m/∂x at x_j = v·t - offset_j for every axle; ``sc[j] = (sin, cos)`` of the
     fundamental is kept for rotation."""
@@ -72,7 +93,7 @@ def x_factors(t, v, kx, offsets, X, dX, sc):
         chebyshev_row(s1, c1, kx[0], M, X, dX, j)
 
 
-@_jit
+@jit_borrow
 def rotate_x_factors(sc_from, cd, sd, kx, X, dX, sc_to):
     """x-factors at x + δ from the fundamental's (sin, cos) at x: a rotation by (cos, sin)(kx₀·δ)."""
     M = kx.size
@@ -86,41 +107,149 @@ def rotate_x_factors(sc_from, cd, sd, kx, X, dX, sc_to):
         chebyshev_row(s1, c1, kx[0], M, X, dX, j)
 
 
+@jit_borrow
+def x_factors_table(t, v, lx, offsets, phi, dphi, X, dX):
+    """X[j, k] = φ_k(x_j), dX[j, k] = ∂φ_k/∂x(x_j) at x_j = v·t - offset_j by cubic Hermite
+    interpolation of the table ``phi``, ``dphi`` (M, nx) on the uniform grid over [0, lx] [m]; dX is
+    the derivative of the same interpolant. Positions off the slab are clamped to its ends (their
+    factors are never used: ε_j = 0 there)."""
+    M = phi.shape[0]
+    nx = phi.shape[1]
+    dx = lx / (nx - 1)
+    for j in range(offsets.size):
+        z = (v * t - offsets[j]) / dx
+        i = int(np.floor(z))
+        if i < 0:
+            i = 0
+        elif i > nx - 2:
+            i = nx - 2
+        s = min(1.0, max(0.0, z - i))
+        s2 = s * s
+        s3 = s2 * s
+        h00 = 2.0 * s3 - 3.0 * s2 + 1.0
+        h10 = (s3 - 2.0 * s2 + s) * dx
+        h01 = 3.0 * s2 - 2.0 * s3
+        h11 = (s3 - s2) * dx
+        g01 = 6.0 * (s - s2) / dx
+        g10 = 3.0 * s2 - 4.0 * s + 1.0
+        g11 = 3.0 * s2 - 2.0 * s
+        for m in range(M):
+            a = phi[m, i]
+            b = phi[m, i + 1]
+            da = dphi[m, i]
+            db = dphi[m, i + 1]
+            X[j, m] = h00 * a + h10 * da + h01 * b + h11 * db
+            dX[j, m] = g01 * (b - a) + g10 * da + g11 * db
+
+
+@jit_borrow
+def axle_x_factors(t, v, kx, offsets, phi_tab, dphi_tab, X, dX, sc):
+    """X, dX at time ``t`` [s] for either basis (module docstring): :func:`x_factors_table` for a
+    tabulated one, else :func:`x_factors` (which also fills ``sc`` for rotation)."""
+    if phi_tab.shape[1] > 0:
+        x_factors_table(t, v, kx[0], offsets, phi_tab, dphi_tab, X, dX)
+    else:
+        x_factors(t, v, kx, offsets, X, dX, sc)
+
+
+@jit_borrow
+def advance_x_factors(t_end, h, v, kx, offsets, phi_tab, dphi_tab, sc0, cd, sd, Xh, dXh, sch, X1, dX1, sc1):
+    """x-factors at the midpoint (Xh) and the end ``t_end`` (X1) of a step of ``h`` [s]: for the
+    sine basis two rotations by (cos, sin)(kx₀·v·h/2) = (cd, sd) from the fundamental's (sin, cos)
+    at the step's start (``sc0``), for a table interpolation. ``t_end`` must be the next grid point
+    exactly: the next step starts from a copy of X1."""
+    if phi_tab.shape[1] > 0:
+        x_factors_table(t_end - 0.5 * h, v, kx[0], offsets, phi_tab, dphi_tab, Xh, dXh)
+        x_factors_table(t_end, v, kx[0], offsets, phi_tab, dphi_tab, X1, dX1)
+    else:
+        rotate_x_factors(sc0, cd, sd, kx, Xh, dXh, sch)
+        rotate_x_factors(sch, cd, sd, kx, X1, dX1, sc1)
+
+
+def tabulated_slab_arrays(
+    phi: ArrayLike,
+    dphi: ArrayLike,
+    omega2: ArrayLike,
+    modal_mass: ArrayLike,
+    omega_b: float,
+    n_axles: int,
+    *,
+    lx: float,
+) -> tuple[NDArray[np.float64], ...]:
+    """The kernels' slab 7-tuple for a general basis tabulated along the wheel path.
+
+    Args:
+        phi: φ_k(x_i, y_path) [-], shape (n_modes, nx), on x_i = i·lx/(nx − 1), nx ≥ 2.
+        dphi: ∂φ_k/∂x at the same points [1/m], same shape.
+        omega2: ω_k² [1/s²], shape (n_modes,).
+        modal_mass: m_k = ∫∫μ·φ_k² dA [kg], shape (n_modes,) or scalar.
+        omega_b: the slab's damping ω_b [rad/s] (MODEL.md §2).
+        n_axles: axles of the vehicle.
+        lx: slab length [m] spanned by the grid.
+    """
+    ph = np.ascontiguousarray(phi, dtype=np.float64)
+    dph = np.ascontiguousarray(dphi, dtype=np.float64)
+    if ph.ndim != 2 or ph.shape[1] < 2 or dph.shape != ph.shape:
+        raise ValueError(f"phi and dphi must have one shape (n_modes, nx ≥ 2), got {ph.shape}, {dph.shape}")
+    M = ph.shape[0]
+    om2 = np.asarray(omega2, dtype=np.float64).reshape(-1)
+    mass = np.broadcast_to(np.asarray(modal_mass, dtype=np.float64).reshape(-1), (M,))
+    if om2.shape != (M,):
+        raise ValueError(f"omega2 must have n_modes = {M} entries, got {om2.size}")
+    if not (lx > 0.0 and np.all(mass > 0.0)):
+        raise ValueError("lx and every modal mass must be positive")
+    return (
+        np.full(M, float(lx)),
+        np.ones((int(n_axles), 1)),
+        np.ascontiguousarray(om2.reshape(M, 1)),
+        np.ascontiguousarray((1.0 / mass).reshape(M, 1)),
+        np.full((M, 1), 2.0 * float(omega_b)),
+        ph,
+        dph,
+    )
+
+
+def slab_tables(slab: tuple[Any, ...]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(phi_tab, dphi_tab) of a slab tuple; a 5-tuple (the sine basis's arrays without the tables,
+    the convention before tabulated bases) has empty (0, 0) ones. Usable in compiled code too."""
+    if len(slab) == 7:
+        return slab[5], slab[6]
+    return np.zeros((0, 0)), np.zeros((0, 0))
+
+
+@overload(slab_tables)
+def _slab_tables_compiled(slab):
+    if len(slab) == 7:
+        return lambda slab: (slab[5], slab[6])
+    return lambda slab: (np.zeros((0, 0)), np.zeros((0, 0)))
+
+
 def pack_vehicle(vehicle_arrays: tuple[Any, ...]) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """The kernels' vehicle ``(fv, iv)`` from :attr:`pavedyn.coupling.CoupledSystem.vehicle_arrays`.
 
     Two flat arrays instead of a tuple of ten: every array taken out of a tuple inside a compiled
     loop costs an atomic reference count, which here cost more than the arithmetic. B is stored
-    sparse, by rows (for d = B·r) and by columns (for Bᵀ·s): a member touches two or three dofs.
+    dense, row-major: a vehicle has a handful of members and dofs, and the dense products ran in half
+    the time of sparse ones (whose index loads form a chain of dependent loads); summed in the same
+    order with exact zeros, they give the same bits.
 
-    ``iv = [n, nm, na, nnz, member_axle (nm), tyre_of_axle (na), row_ptr (nm+1), row_col (nnz),
-    col_ptr (n+1), col_row (nnz)]``;
-    ``fv = [mass⁻¹ (n), k (nm), b (nm), friction (nm), ḋc (nm), G (na), offsets (na),
-    row_val (nnz), col_val (nnz)]``.
+    ``iv = [n, nm, na, 0, member_axle (nm), tyre_of_axle (na)]``;
+    ``fv = [mass⁻¹ (n), k (nm), b (nm), friction (nm), ḋc (nm), G (na), offsets (na), B (nm·n)]``.
     """
     minv, B, k, b, fric, fdc, member_axle, tyre_of_axle, G, offsets = vehicle_arrays
     B = np.asarray(B, dtype=np.float64)
     nm, n = B.shape
-    rows, cols = np.nonzero(B)
-    row_ptr = np.searchsorted(rows, np.arange(nm + 1))
-    order = np.lexsort((rows, cols))
-    col_ptr = np.searchsorted(cols[order], np.arange(n + 1))
     na = len(G)
-    iv = np.concatenate(
-        [[n, nm, na, rows.size], member_axle, tyre_of_axle, row_ptr, cols, col_ptr, rows[order]]
-    ).astype(np.int64)
-    fv = np.concatenate(
-        [minv, k, b, fric, fdc, G, offsets, B[rows, cols], B[rows[order], cols[order]]]
-    ).astype(np.float64)
+    iv = np.concatenate([[n, nm, na, 0], member_axle, tyre_of_axle]).astype(np.int64)
+    fv = np.concatenate([minv, k, b, fric, fdc, G, offsets, B.ravel()]).astype(np.float64)
     return fv, iv
 
 
-@_jit
-def road_under_axles(X, dX, A, Ad, v, eps, u, ud):
-    """Road surface under each axle (MODEL.md §3): u_j = -w(x_j), u̇_j = -(∂w/∂t + v·∂w/∂x) on the
-    slab, 0 on rigid ground. ``A[j, m] = Σ_n Y_n(y_j)·q_mn``, ``Ad[j, m]`` the same with q̇."""
-    M = X.shape[1]
-    for j in range(eps.size):
+@jit_borrow_inline
+def road_sized(X, dX, A, Ad, v, eps, u, ud, na, M):
+    """:func:`road_under_axles` for ``na`` axles and ``M`` x-factors given (constants in the
+    specialised right-hand side)."""
+    for j in range(na):
         if eps[j] == 0.0:
             u[j] = 0.0
             ud[j] = 0.0
@@ -134,31 +263,32 @@ def road_under_axles(X, dX, A, Ad, v, eps, u, ud):
         ud[j] = -wd
 
 
-@_jit
-def member_forces(y, u, ud, fv, iv, friction_tanh, s, P):
-    """Member forces ``s`` (tension positive) [N] and axle loads ``P`` (downwards positive) [N] for
-    the vehicle state ``y[:2n] = [r, ṙ]`` on the road ``u``, ``u̇`` (MODEL.md §1):
-    d = B·r − u_c, s = k·d + b·ḋ + f·clip(ḋ/ḋc, −1, 1) (or tanh), P = G − s_tyre."""
-    n = iv[0]
-    nm = iv[1]
-    na = iv[2]
+@jit_borrow
+def road_under_axles(X, dX, A, Ad, v, eps, u, ud):
+    """Road surface under each axle (MODEL.md §3): u_j = -w(x_j), u̇_j = -(∂w/∂t + v·∂w/∂x) on the
+    slab, 0 on rigid ground. ``A[j, m] = Σ_n Y_n(y_j)·q_mn``, ``Ad[j, m]`` the same with q̇."""
+    road_sized(X, dX, A, Ad, v, eps, u, ud, eps.size, X.shape[1])
+
+
+@jit_borrow_inline
+def member_forces_sized(y, u, ud, fv, iv, friction_tanh, s, P, n, nm, na):
+    """:func:`member_forces` with the vehicle's sizes given (constants in the specialised
+    right-hand side, so that the compiler unrolls the small loops)."""
     i_ma = 4
     i_ta = i_ma + nm
-    i_rp = i_ta + na
-    i_rc = i_rp + nm + 1
     f_k = n
     f_b = f_k + nm
     f_f = f_b + nm
     f_dc = f_f + nm
     f_G = f_dc + nm
-    f_rv = f_G + 2 * na
+    f_B = f_G + 2 * na
     for i in range(nm):
         d = 0.0
         dd = 0.0
-        for p in range(iv[i_rp + i], iv[i_rp + i + 1]):
-            c = iv[i_rc + p]
-            d += fv[f_rv + p] * y[c]
-            dd += fv[f_rv + p] * y[n + c]
+        row = f_B + i * n
+        for c in range(n):
+            d += fv[row + c] * y[c]
+            dd += fv[row + c] * y[n + c]
         ja = iv[i_ma + i]
         if ja >= 0:
             d -= u[ja]
@@ -177,22 +307,36 @@ def member_forces(y, u, ud, fv, iv, friction_tanh, s, P):
         P[j] = fv[f_G + j] - s[it] if it >= 0 else fv[f_G + j]
 
 
-@_jit
-def vehicle_rates(y, s, fv, iv, dy):
-    """dy[:n] = ṙ, dy[n:2n] = r̈ = M⁻¹·(−Bᵀ·s) (MODEL.md §1)."""
-    n = iv[0]
-    nm = iv[1]
-    na = iv[2]
-    nnz = iv[3]
-    i_cp = 4 + 2 * nm + na + 1 + nnz
-    i_cr = i_cp + n + 1
-    f_cv = n + 4 * nm + 2 * na + nnz
+@jit_borrow_inline
+def vehicle_rates_sized(y, s, fv, dy, n, nm, na):
+    """:func:`vehicle_rates` with the vehicle's sizes given."""
+    f_B = n + 4 * nm + 2 * na
     for l in range(n):  # noqa: E741
         dy[l] = y[n + l]
         acc = 0.0
-        for p in range(iv[i_cp + l], iv[i_cp + l + 1]):
-            acc -= fv[f_cv + p] * s[iv[i_cr + p]]
+        for i in range(nm):
+            acc -= fv[f_B + i * n + l] * s[i]
         dy[n + l] = acc * fv[l]
+
+
+@jit_borrow
+def member_forces(y, u, ud, fv, iv, friction_tanh, s, P):
+    """Member forces ``s`` (tension positive) [N] and axle loads ``P`` (downwards positive) [N] for
+    the vehicle state ``y[:2n] = [r, ṙ]`` on the road ``u``, ``u̇`` (MODEL.md §1):
+    d = B·r − u_c, s = k·d + b·ḋ + f·clip(ḋ/ḋc, −1, 1) (or tanh), P = G − s_tyre."""
+    if iv[0] == 5 and iv[1] == 5 and iv[2] == 3:  # SPECIALISED_VEHICLE
+        member_forces_sized(y, u, ud, fv, iv, friction_tanh, s, P, 5, 5, 3)
+    else:
+        member_forces_sized(y, u, ud, fv, iv, friction_tanh, s, P, iv[0], iv[1], iv[2])
+
+
+@jit_borrow
+def vehicle_rates(y, s, fv, iv, dy):
+    """dy[:n] = ṙ, dy[n:2n] = r̈ = M⁻¹·(−Bᵀ·s) (MODEL.md §1)."""
+    if iv[0] == 5 and iv[1] == 5 and iv[2] == 3:  # SPECIALISED_VEHICLE
+        vehicle_rates_sized(y, s, fv, dy, 5, 5, 3)
+    else:
+        vehicle_rates_sized(y, s, fv, dy, iv[0], iv[1], iv[2])
 
 
 def vehicle_offsets(veh: tuple[NDArray[np.float64], NDArray[np.int64]]) -> NDArray[np.float64]:
@@ -207,18 +351,35 @@ def scratch_size(n_axles, n_members, M):
     return n_axles * (2 * M + 2) + n_members
 
 
-@_jit
-def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, dy, P, A, Ad, u, ud, s):
-    """The coupled right-hand side with the x-factors ``X``, ``dX`` (n_axles, M) of the axles'
-    current positions given; writes ẏ into ``dy`` and the axle loads [N] into ``P``.
-
-    ``eps[j]`` is 1.0 while axle j is on the slab, else 0.0. Scratch: ``A``, ``Ad`` (n_axles, M),
-    ``u``, ``ud`` (n_axles,), ``s`` (n_members,).
-    """
-    n = iv[0]
-    na = eps.size
-    M = omega2.shape[0]
-    N = omega2.shape[1]
+@jit_borrow_inline
+def rhs_sized(
+    y,
+    X,
+    dX,
+    eps,
+    v,
+    fv,
+    iv,
+    Yc,
+    omega2,
+    inv_mass,
+    damp,
+    friction_tanh,
+    dy,
+    P,
+    A,
+    Ad,
+    u,
+    ud,
+    s,
+    n,
+    nm,
+    na,
+    M,
+    N,
+):
+    """:func:`rhs_x` with the sizes given: the vehicle's dofs ``n``, members ``nm``, axles ``na``,
+    the slab's ``M``×``N`` modes."""
     MN = M * N
     o_q = 2 * n
     o_qd = o_q + MN
@@ -234,9 +395,9 @@ def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, d
                 ad += y[o_qd + m * N + nn] * Yc[j, nn]
             A[j, m] = a
             Ad[j, m] = ad
-    road_under_axles(X, dX, A, Ad, v, eps, u, ud)
-    member_forces(y, u, ud, fv, iv, friction_tanh, s, P)
-    vehicle_rates(y, s, fv, iv, dy)
+    road_sized(X, dX, A, Ad, v, eps, u, ud, na, M)
+    member_forces_sized(y, u, ud, fv, iv, friction_tanh, s, P, n, nm, na)
+    vehicle_rates_sized(y, s, fv, dy, n, nm, na)
 
     # Slab modes (MODEL.md §2): q̈ = Σ_j ε_j·P_j·X_m(x_j)·Y_n(y_j)/m_mn − 2ω_b·q̇ − ω²·q.
     for m in range(M):
@@ -253,6 +414,303 @@ def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, d
                 dy[o_qd + m * N + nn] += a * Yc[j, nn] * inv_mass[m, nn]
 
 
+# Sizes for which rhs_x and rk4_stages have a specialised copy, the small loops unrolled by the
+# compiler (their overhead was most of their time): the Tatra 815 plane model (5 dofs, 5 members,
+# 3 axles) with the paper's one slab mode. Each copy costs ~10 s of first compilation (cached
+# after), so there is no copy for M×N > 1, whose right-hand side the modes dominate anyway.
+SPECIALISED_VEHICLE = (5, 5, 3)
+
+
+@jit_borrow
+def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, dy, P, A, Ad, u, ud, s):
+    """The coupled right-hand side with the x-factors ``X``, ``dX`` (n_axles, M) of the axles'
+    current positions given; writes ẏ into ``dy`` and the axle loads [N] into ``P``.
+
+    ``eps[j]`` is 1.0 while axle j is on the slab, else 0.0. Scratch: ``A``, ``Ad`` (n_axles, M),
+    ``u``, ``ud`` (n_axles,), ``s`` (n_members,).
+    """
+    n = iv[0]
+    nm = iv[1]
+    na = eps.size
+    M = omega2.shape[0]
+    N = omega2.shape[1]
+    if n == 5 and nm == 5 and na == 3 and M == 1 and N == 1:
+        rhs_sized(
+            y,
+            X,
+            dX,
+            eps,
+            v,
+            fv,
+            iv,
+            Yc,
+            omega2,
+            inv_mass,
+            damp,
+            friction_tanh,
+            dy,
+            P,
+            A,
+            Ad,
+            u,
+            ud,
+            s,
+            5,
+            5,
+            3,
+            1,
+            1,
+        )
+    else:
+        rhs_sized(
+            y,
+            X,
+            dX,
+            eps,
+            v,
+            fv,
+            iv,
+            Yc,
+            omega2,
+            inv_mass,
+            damp,
+            friction_tanh,
+            dy,
+            P,
+            A,
+            Ad,
+            u,
+            ud,
+            s,
+            n,
+            nm,
+            na,
+            M,
+            N,
+        )
+
+
+@jit_borrow_inline
+def rk4_stages_sized(
+    y,
+    yt,
+    k1,
+    k2,
+    k3,
+    k4,
+    h,
+    Xh,
+    dXh,
+    X1,
+    dX1,
+    eps,
+    v,
+    fv,
+    iv,
+    Yc,
+    omega2,
+    inv_mass,
+    damp,
+    friction_tanh,
+    Pt,
+    A,
+    Ad,
+    u,
+    ud,
+    s,
+    dims,
+):
+    """:func:`rk4_stages` with the sizes ``dims = (n, nm, na, M, N)`` given (see :func:`rhs_sized`;
+    one tuple, since a call of more than 30 arguments cannot be inlined)."""
+    n, nm, na, M, N = dims
+    ny = 2 * n + 2 * M * N
+    for l in range(ny):  # noqa: E741
+        yt[l] = y[l] + 0.5 * h * k1[l]
+    rhs_sized(
+        yt,
+        Xh,
+        dXh,
+        eps,
+        v,
+        fv,
+        iv,
+        Yc,
+        omega2,
+        inv_mass,
+        damp,
+        friction_tanh,
+        k2,
+        Pt,
+        A,
+        Ad,
+        u,
+        ud,
+        s,
+        n,
+        nm,
+        na,
+        M,
+        N,
+    )
+    for l in range(ny):  # noqa: E741
+        yt[l] = y[l] + 0.5 * h * k2[l]
+    rhs_sized(
+        yt,
+        Xh,
+        dXh,
+        eps,
+        v,
+        fv,
+        iv,
+        Yc,
+        omega2,
+        inv_mass,
+        damp,
+        friction_tanh,
+        k3,
+        Pt,
+        A,
+        Ad,
+        u,
+        ud,
+        s,
+        n,
+        nm,
+        na,
+        M,
+        N,
+    )
+    for l in range(ny):  # noqa: E741
+        yt[l] = y[l] + h * k3[l]
+    rhs_sized(
+        yt,
+        X1,
+        dX1,
+        eps,
+        v,
+        fv,
+        iv,
+        Yc,
+        omega2,
+        inv_mass,
+        damp,
+        friction_tanh,
+        k4,
+        Pt,
+        A,
+        Ad,
+        u,
+        ud,
+        s,
+        n,
+        nm,
+        na,
+        M,
+        N,
+    )
+    for l in range(ny):  # noqa: E741
+        y[l] += h / 6.0 * (k1[l] + 2.0 * k2[l] + 2.0 * k3[l] + k4[l])
+
+
+@jit_borrow
+def rk4_stages(
+    y,
+    yt,
+    k1,
+    k2,
+    k3,
+    k4,
+    h,
+    Xh,
+    dXh,
+    X1,
+    dX1,
+    eps,
+    v,
+    fv,
+    iv,
+    Yc,
+    omega2,
+    inv_mass,
+    damp,
+    friction_tanh,
+    Pt,
+    A,
+    Ad,
+    u,
+    ud,
+    s,
+):
+    """The rest of a classical RK4 step of ``h`` [s] from ``y`` (in place) given its first stage
+    ``k1``: stages 2 and 3 at the midpoint x-factors ``Xh``, 4 at the end ones ``X1``. Dispatches to
+    the specialised sizes like :func:`rhs_x`."""
+    n = iv[0]
+    nm = iv[1]
+    na = eps.size
+    M = omega2.shape[0]
+    N = omega2.shape[1]
+    if n == 5 and nm == 5 and na == 3 and M == 1 and N == 1:
+        rk4_stages_sized(
+            y,
+            yt,
+            k1,
+            k2,
+            k3,
+            k4,
+            h,
+            Xh,
+            dXh,
+            X1,
+            dX1,
+            eps,
+            v,
+            fv,
+            iv,
+            Yc,
+            omega2,
+            inv_mass,
+            damp,
+            friction_tanh,
+            Pt,
+            A,
+            Ad,
+            u,
+            ud,
+            s,
+            (5, 5, 3, 1, 1),
+        )
+    else:
+        rk4_stages_sized(
+            y,
+            yt,
+            k1,
+            k2,
+            k3,
+            k4,
+            h,
+            Xh,
+            dXh,
+            X1,
+            dX1,
+            eps,
+            v,
+            fv,
+            iv,
+            Yc,
+            omega2,
+            inv_mass,
+            damp,
+            friction_tanh,
+            Pt,
+            A,
+            Ad,
+            u,
+            ud,
+            s,
+            (n, nm, na, M, N),
+        )
+
+
 @_jit
 def rhs(t, y, eps, v, veh, slab, friction_tanh, dy, P, ws):
     """Write ẏ at time ``t`` [s] into ``dy`` and the axle loads P_j (downwards positive) [N] into ``P``.
@@ -263,7 +721,8 @@ def rhs(t, y, eps, v, veh, slab, friction_tanh, dy, P, ws):
     :func:`scratch_size`.
     """
     fv, iv = veh
-    kx, Yc, omega2, inv_mass, damp = slab
+    kx, Yc, omega2, inv_mass, damp = slab[0], slab[1], slab[2], slab[3], slab[4]
+    phi_tab, dphi_tab = slab_tables(slab)
     n = iv[0]
     nm = iv[1]
     na = iv[2]
@@ -272,7 +731,7 @@ def rhs(t, y, eps, v, veh, slab, friction_tanh, dy, P, ws):
     X = np.empty((na, M))
     dX = np.empty((na, M))
     sc = np.empty((na, 2))
-    x_factors(t, v, kx, offsets, X, dX, sc)
+    axle_x_factors(t, v, kx, offsets, phi_tab, dphi_tab, X, dX, sc)
     A = ws[: na * M].reshape((na, M))
     Ad = ws[na * M : 2 * na * M].reshape((na, M))
     u = ws[2 * na * M : 2 * na * M + na]
@@ -281,7 +740,7 @@ def rhs(t, y, eps, v, veh, slab, friction_tanh, dy, P, ws):
     rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, dy, P, A, Ad, u, ud, s)
 
 
-@_jit
+@jit_borrow
 def _mid_deflection(y, o_q, Xmid, Ymid):
     M = Xmid.size
     N = Ymid.size
@@ -303,7 +762,7 @@ def n_observations(seg_steps, obs_every):
     return total
 
 
-@_jit
+@jit_borrow
 def accumulate(stat, i, f, ref, weight):
     """Running max, min and trapezoid-weighted sums of ``f - ref`` and its square."""
     if f > stat[i, 0]:
@@ -325,7 +784,9 @@ def new_stats(n_quantities):
 
 
 @_jit
-def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, friction_tanh, obs_every, ref):
+def passage_rk4(
+    y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, friction_tanh, obs_every, ref, q_out=None
+):
     """Fixed-step RK4 over the segments ``[breaks[s], breaks[s+1]]`` with ``seg_steps[s]`` steps each.
 
     Steps land on every break (entry and exit of each axle), so no load switches inside a step. The
@@ -337,10 +798,13 @@ def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, fricti
     and the segment ends are stored as observations.
 
     Returns (t, w_mid, P, r, segment, stat, status): ``status`` is -1 on success, else the index of
-    the stored observation at which the state stopped being finite (the last one stored).
+    the stored observation at which the state stopped being finite (the last one stored). With
+    ``q_out`` (shape (n_observations, n_modes)) the modal coordinates q of every observation are
+    written into it.
     """
     fv, iv = veh
-    kx, Yc, omega2, inv_mass, damp = slab
+    kx, Yc, omega2, inv_mass, damp = slab[0], slab[1], slab[2], slab[3], slab[4]
+    phi_tab, dphi_tab = slab_tables(slab)
     n = iv[0]
     nm = iv[1]
     na = iv[2]
@@ -391,7 +855,7 @@ def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, fricti
         for i in range(ns + 1):
             t = t1 if i == ns else t0 + i * h
             if i % RESYNC_STEPS == 0 or i == ns:
-                x_factors(t, v, kx, offsets, X0, dX0, sc0)
+                axle_x_factors(t, v, kx, offsets, phi_tab, dphi_tab, X0, dX0, sc0)
             else:
                 X0[:, :] = X1
                 dX0[:, :] = dX1
@@ -418,84 +882,22 @@ def passage_rk4(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, fricti
                 for l in range(n):  # noqa: E741
                     r_out[iobs, l] = y[l]
                 seg_out[iobs] = sgi
+                if q_out is not None:
+                    for l in range(q_out.shape[1]):  # noqa: E741
+                        q_out[iobs, l] = y[o_q + l]
                 if not finite:
                     return t_out, w_out, P_out, r_out, seg_out, stat, iobs
                 iobs += 1
             if i == ns:
                 break
-            rotate_x_factors(sc0, cd, sd, kx, Xh, dXh, sch)
-            rotate_x_factors(sch, cd, sd, kx, X1, dX1, sc1)
-            for l in range(ny):  # noqa: E741
-                yt[l] = y[l] + 0.5 * h * k1[l]
-            rhs_x(
-                yt,
-                Xh,
-                dXh,
-                eps,
-                v,
-                fv,
-                iv,
-                Yc,
-                omega2,
-                inv_mass,
-                damp,
-                friction_tanh,
-                k2,
-                Pt,
-                A,
-                Ad,
-                u,
-                ud,
-                s,
+            t_next = t1 if i + 1 == ns else t0 + (i + 1) * h
+            advance_x_factors(
+                t_next, h, v, kx, offsets, phi_tab, dphi_tab, sc0, cd, sd, Xh, dXh, sch, X1, dX1, sc1
             )
-            for l in range(ny):  # noqa: E741
-                yt[l] = y[l] + 0.5 * h * k2[l]
-            rhs_x(
-                yt,
-                Xh,
-                dXh,
-                eps,
-                v,
-                fv,
-                iv,
-                Yc,
-                omega2,
-                inv_mass,
-                damp,
-                friction_tanh,
-                k3,
-                Pt,
-                A,
-                Ad,
-                u,
-                ud,
-                s,
-            )
-            for l in range(ny):  # noqa: E741
-                yt[l] = y[l] + h * k3[l]
-            rhs_x(
-                yt,
-                X1,
-                dX1,
-                eps,
-                v,
-                fv,
-                iv,
-                Yc,
-                omega2,
-                inv_mass,
-                damp,
-                friction_tanh,
-                k4,
-                Pt,
-                A,
-                Ad,
-                u,
-                ud,
-                s,
-            )
-            for l in range(ny):  # noqa: E741
-                y[l] += h / 6.0 * (k1[l] + 2.0 * k2[l] + 2.0 * k3[l] + k4[l])
+            rk4_stages(
+                y, yt, k1, k2, k3, k4, h, Xh, dXh, X1, dX1, eps, v, fv, iv, Yc, omega2, inv_mass, damp,
+                friction_tanh, Pt, A, Ad, u, ud, s,
+            )  # fmt: skip
     return t_out, w_out, P_out, r_out, seg_out, stat, -1
 
 

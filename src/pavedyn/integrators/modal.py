@@ -32,13 +32,14 @@ from numpy.typing import NDArray
 from pavedyn.integrators.kernels import (
     RESYNC_STEPS,
     accumulate,
+    advance_x_factors,
+    axle_x_factors,
+    jit_borrow,
     member_forces,
     n_observations,
     new_stats,
     road_under_axles,
-    rotate_x_factors,
     vehicle_rates,
-    x_factors,
 )
 
 # Rows of the per-mode coefficient array, per segment.
@@ -53,24 +54,53 @@ N_COEF = 18
 _LAGRANGE = np.array([[1.0, -3.0, 2.0], [0.0, 4.0, -4.0], [0.0, -1.0, 2.0]])
 
 
-def _phi(z: NDArray[np.complex128]) -> tuple[NDArray[np.complex128], ...]:
+@njit(cache=True, error_model="numpy")
+def _phi123(z):
     """φ₁, φ₂, φ₃ of z: φ_k(z) = Σ_j z^j/(j+k)!, by series for |z| < 1 (the closed forms cancel),
     else by φ₁ = (e^z − 1)/z, φ_{k+1} = (φ_k − 1/k!)/z."""
-    small = np.abs(z) < 1.0
-    zs = np.where(small, z, 0.0)
-    out = []
-    for k in (1, 2, 3):
-        term = np.ones_like(zs) / float(np.prod(np.arange(1, k + 1)))
-        acc = term.copy()
-        for j in range(1, 25):
-            term = term * zs / (j + k)
-            acc = acc + term
-        out.append(acc)
-    zb = np.where(small, 1.0, z)
-    p1 = (np.exp(zb) - 1.0) / zb
-    p2 = (p1 - 1.0) / zb
-    p3 = (p2 - 0.5) / zb
-    return tuple(np.where(small, s, b) for s, b in zip(out, (p1, p2, p3), strict=True))
+    if abs(z) < 1.0:
+        out = [0j, 0j, 0j]
+        fact = 1.0
+        for k in range(1, 4):
+            fact *= k
+            term = 1.0 / fact + 0j
+            acc = term
+            for j in range(1, 25):
+                term = term * z / (j + k)
+                acc += term
+            out[k - 1] = acc
+        return out[0], out[1], out[2]
+    p1 = (np.exp(z) - 1.0) / z
+    p2 = (p1 - 1.0) / z
+    p3 = (p2 - 0.5) / z
+    return p1, p2, p3
+
+
+@njit(cache=True, error_model="numpy")
+def _oscillator(omega2, c, tau, h, Phi, Gam):
+    """:func:`oscillator_coefficients` mode by mode (flat ``omega2``, ``c``; ``Phi`` (2, 2, K),
+    ``Gam`` (2, 3, K))."""
+    for i in range(omega2.size):
+        disc = np.sqrt(complex(0.25 * c[i] ** 2 - omega2[i]))
+        l1 = -0.5 * c[i] + disc
+        l2 = -0.5 * c[i] - disc
+        dl = l1 - l2
+        e1 = np.exp(l1 * tau)
+        e2 = np.exp(l2 * tau)
+        Phi[0, 0, i] = ((l1 * e2 - l2 * e1) / dl).real
+        Phi[0, 1, i] = ((e1 - e2) / dl).real
+        Phi[1, 0, i] = (l1 * l2 * (e2 - e1) / dl).real
+        Phi[1, 1, i] = ((l1 * e1 - l2 * e2) / dl).real
+        a1, a2, a3 = _phi123(l1 * tau)
+        b1, b2, b3 = _phi123(l2 * tau)
+        # ∫₀^τ e^{λ(τ−s)}·(s/h)^p ds for p = 0, 1, 2
+        I1 = (tau * a1, tau**2 * a2 / h, 2.0 * tau**3 * a3 / h**2)
+        I2 = (tau * b1, tau**2 * b2 / h, 2.0 * tau**3 * b3 / h**2)
+        for k in range(3):
+            J1 = _LAGRANGE[k, 0] * I1[0] + _LAGRANGE[k, 1] * I1[1] + _LAGRANGE[k, 2] * I1[2]
+            J2 = _LAGRANGE[k, 0] * I2[0] + _LAGRANGE[k, 1] * I2[1] + _LAGRANGE[k, 2] * I2[2]
+            Gam[0, k, i] = ((J1 - J2) / dl).real
+            Gam[1, k, i] = ((l1 * J1 - l2 * J2) / dl).real
 
 
 def oscillator_coefficients(
@@ -81,35 +111,19 @@ def oscillator_coefficients(
     Returns (Phi, Gam): ``Phi`` of shape (2, 2, *ω².shape) with (q, q̇)(τ) = Phi·(q, q̇)(0) + …, and
     ``Gam`` of shape (2, 3, *ω².shape), the response of (q, q̇)(τ) to each of the three load samples.
     With the roots λ₁,₂ of λ² + c·λ + ω² (distinct: the oscillator is not critically damped),
-    q = η₁ + η₂, η̇_i = λ_i·η_i ± g/(λ₁ − λ₂), and ∫₀^τ e^{λ(τ−s)}·s^p ds = p!·τ^{p+1}·φ_{p+1}(λτ).
+    q = η₁ + η₂, η̇_i = λ_i·η_i ± g/(λ₁ − λ₂), and ∫₀^τ e^{λ(τ−s)}·s^p ds = p!·τ^{p+1}·φ_{p+1}(λτ)
+    (compiled, mode by mode: the NumPy form cost ~10 ms per 25×25 passage).
     """
+    omega2 = np.asarray(omega2, dtype=np.float64)
+    c = np.broadcast_to(np.asarray(c, dtype=np.float64), omega2.shape)
     disc = np.sqrt((0.25 * c**2 - omega2).astype(complex))
     if np.any(np.abs(disc) <= 1e-7 * np.sqrt(omega2)):
         raise ValueError("a slab mode is critically damped (ω = ω_b); exact propagation needs distinct roots")
-    l1 = -0.5 * c + disc
-    l2 = -0.5 * c - disc
-    dl = l1 - l2
-    e1 = np.exp(l1 * tau)
-    e2 = np.exp(l2 * tau)
-    Phi = np.empty((2, 2, *omega2.shape))
-    Phi[0, 0] = np.real((l1 * e2 - l2 * e1) / dl)
-    Phi[0, 1] = np.real((e1 - e2) / dl)
-    Phi[1, 0] = np.real(l1 * l2 * (e2 - e1) / dl)
-    Phi[1, 1] = np.real((l1 * e1 - l2 * e2) / dl)
-
-    def poly_integrals(lam: NDArray[np.complex128]) -> list[NDArray[np.complex128]]:
-        f1, f2, f3 = _phi(lam * tau)
-        return [tau * f1, tau**2 * f2, 2.0 * tau**3 * f3]
-
-    I1 = poly_integrals(l1)
-    I2 = poly_integrals(l2)
-    Gam = np.empty((2, 3, *omega2.shape))
-    for k in range(3):
-        J1 = sum(_LAGRANGE[k, p] * I1[p] / h**p for p in range(3))
-        J2 = sum(_LAGRANGE[k, p] * I2[p] / h**p for p in range(3))
-        Gam[0, k] = np.real((J1 - J2) / dl)
-        Gam[1, k] = np.real((l1 * J1 - l2 * J2) / dl)
-    return Phi, Gam
+    K = omega2.size
+    Phi = np.empty((2, 2, K))
+    Gam = np.empty((2, 3, K))
+    _oscillator(np.ascontiguousarray(omega2.ravel()), np.ascontiguousarray(c.ravel()), tau, h, Phi, Gam)
+    return Phi.reshape(2, 2, *omega2.shape), Gam.reshape(2, 3, *omega2.shape)
 
 
 def segment_coefficients(
@@ -140,7 +154,7 @@ def segment_coefficients(
     return np.ascontiguousarray(coef), np.ascontiguousarray(contact)
 
 
-@njit(cache=True, error_model="numpy")
+@jit_borrow
 def _contract(q, qd, cf, Y, Ymid, A0q, A0d, Ahq, Ahd, A1q, A1d, Xmid):
     """The y-contractions of the state the next step needs, and the mid-slab deflection."""
     M, N = q.shape
@@ -173,7 +187,7 @@ def _contract(q, qd, cf, Y, Ymid, A0q, A0d, Ahq, Ahd, A1q, A1d, Xmid):
     return w
 
 
-@njit(cache=True, error_model="numpy")
+@jit_borrow
 def _update(q, qd, cf, f0, fh, f1, Y, Ymid, A0q, A0d, Ahq, Ahd, A1q, A1d, Xmid):
     """Propagate every mode over the step, fused with :func:`_contract` of the new state."""
     M, N = q.shape
@@ -225,7 +239,7 @@ def _update(q, qd, cf, f0, fh, f1, Y, Ymid, A0q, A0d, Ahq, Ahd, A1q, A1d, Xmid):
     return w
 
 
-@njit(cache=True, error_model="numpy")
+@jit_borrow
 def _modal_load(P, eps, X, F):
     """F_m = Σ_j ε_j·P_j·X_m(x_j)."""
     M = F.size
@@ -237,7 +251,7 @@ def _modal_load(P, eps, X, F):
                 F[m] += P[j] * X[j, m]
 
 
-@njit(cache=True, error_model="numpy")
+@jit_borrow
 def _rows(base, c0, f0, c1, f1, c2, f2, dst):
     """dst[j, m] = base[m] + c0[m]·f0[m] + c1[m]·f1[m] + c2[m]·f2[m] for every axle row j."""
     M = base.size
@@ -256,6 +270,8 @@ def passage_modal(
     v,
     veh,
     kx,
+    phi_tab,
+    dphi_tab,
     Y,
     Xmid,
     Ymid,
@@ -266,11 +282,13 @@ def passage_modal(
     ref,
     tol,
     max_iter,
+    q_out=None,
 ):
     """One passage by exact modal propagation (module docstring); arguments as
     :func:`pavedyn.integrators.kernels.passage_rk4`, plus the wheel path's y-factors ``Y`` (N,), the
     per-segment coefficients of :func:`segment_coefficients` (``coefs`` (n_seg, N_COEF, M, N),
-    ``contacts`` (n_seg, 4, 3, M)), the iteration's tolerance ``tol`` [N] and ``max_iter``.
+    ``contacts`` (n_seg, 4, 3, M)), the iteration's tolerance ``tol`` [N] and ``max_iter``; with
+    ``q_out`` (n_observations, M·N) the modal coordinates q (row-major (M, N)) of every observation.
 
     Returns (t, w_mid, P, r, segment, stat, status, iterations): ``iterations`` = [total, max per step,
     steps that hit ``max_iter``].
@@ -351,7 +369,7 @@ def passage_modal(
         for i in range(ns + 1):
             t = t1 if i == ns else t0 + i * h
             if i % RESYNC_STEPS == 0 or i == ns:
-                x_factors(t, v, kx, offsets, X0, dX0, sc0)
+                axle_x_factors(t, v, kx, offsets, phi_tab, dphi_tab, X0, dX0, sc0)
             else:
                 X0[:, :] = X1
                 dX0[:, :] = dX1
@@ -382,14 +400,20 @@ def passage_modal(
                 for l in range(n):  # noqa: E741
                     r_out[iobs, l] = yv[l]
                 seg_out[iobs] = sgi
+                if q_out is not None:
+                    for m in range(M):
+                        for nn in range(N):
+                            q_out[iobs, m * N + nn] = q[m, nn]
                 if not finite:
                     return t_out, w_out, P_out, r_out, seg_out, stat, iobs, iters
                 iobs += 1
             if i == ns:
                 break
 
-            rotate_x_factors(sc0, cd, sd, kx, Xh, dXh, sch)
-            rotate_x_factors(sch, cd, sd, kx, X1, dX1, sc1)
+            t_next = t1 if i + 1 == ns else t0 + (i + 1) * h
+            advance_x_factors(
+                t_next, h, v, kx, offsets, phi_tab, dphi_tab, sc0, cd, sd, Xh, dXh, sch, X1, dX1, sc1
+            )
             _modal_load(P0, eps, X0, F0)
             for j in range(na):
                 if i == 0:
