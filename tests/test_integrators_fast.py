@@ -84,7 +84,7 @@ def test_ivp_path_still_agrees_and_has_stats() -> None:
 
 
 # Summary values (w_max, w_mean, w_std [m], ΔF3, ΔF4, ΔF5 [N]) printed by the kernel of commit 4ef9759,
-# before the no-refcount pieces, the dense B and the size-specialised right-hand side (issue 5).
+# before the no-refcount pieces and the dense B (issue 5).
 _GOLDEN_4EF9759 = {
     (1, 1, "a", 5.0): [
         7.26007110116011e-05,

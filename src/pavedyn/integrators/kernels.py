@@ -50,8 +50,8 @@ _jit = njit(cache=True, error_model="numpy")
 # must not create arrays, which these do not.
 _NO_NRT: dict[str, Any] = {"_nrt": False}  # not in numba's typing stubs
 jit_borrow = njit(cache=True, error_model="numpy", **_NO_NRT)
-# Inlined into their (no-refcount) callers so that sizes passed as constants specialise them; not
-# for pieces an NRT function calls, where inlining brings the reference counts back.
+# Inlined into their (no-refcount) callers; not for pieces an NRT function calls, where inlining
+# brings the reference counts back.
 jit_borrow_inline = njit(cache=True, error_model="numpy", inline="always", **_NO_NRT)
 
 # Observation statistics accumulated in the kernels, per quantity (w_mid, then each axle load):
@@ -247,8 +247,7 @@ def pack_vehicle(vehicle_arrays: tuple[Any, ...]) -> tuple[NDArray[np.float64], 
 
 @jit_borrow_inline
 def road_sized(X, dX, A, Ad, v, eps, u, ud, na, M):
-    """:func:`road_under_axles` for ``na`` axles and ``M`` x-factors given (constants in the
-    specialised right-hand side)."""
+    """:func:`road_under_axles` for ``na`` axles and ``M`` x-factors given."""
     for j in range(na):
         if eps[j] == 0.0:
             u[j] = 0.0
@@ -272,8 +271,7 @@ def road_under_axles(X, dX, A, Ad, v, eps, u, ud):
 
 @jit_borrow_inline
 def member_forces_sized(y, u, ud, fv, iv, friction_tanh, s, P, n, nm, na):
-    """:func:`member_forces` with the vehicle's sizes given (constants in the specialised
-    right-hand side, so that the compiler unrolls the small loops)."""
+    """:func:`member_forces` with the vehicle's sizes given."""
     i_ma = 4
     i_ta = i_ma + nm
     f_k = n
@@ -324,19 +322,13 @@ def member_forces(y, u, ud, fv, iv, friction_tanh, s, P):
     """Member forces ``s`` (tension positive) [N] and axle loads ``P`` (downwards positive) [N] for
     the vehicle state ``y[:2n] = [r, ṙ]`` on the road ``u``, ``u̇`` (MODEL.md §1):
     d = B·r − u_c, s = k·d + b·ḋ + f·clip(ḋ/ḋc, −1, 1) (or tanh), P = G − s_tyre."""
-    if iv[0] == 5 and iv[1] == 5 and iv[2] == 3:  # SPECIALISED_VEHICLE
-        member_forces_sized(y, u, ud, fv, iv, friction_tanh, s, P, 5, 5, 3)
-    else:
-        member_forces_sized(y, u, ud, fv, iv, friction_tanh, s, P, iv[0], iv[1], iv[2])
+    member_forces_sized(y, u, ud, fv, iv, friction_tanh, s, P, iv[0], iv[1], iv[2])
 
 
 @jit_borrow
 def vehicle_rates(y, s, fv, iv, dy):
     """dy[:n] = ṙ, dy[n:2n] = r̈ = M⁻¹·(−Bᵀ·s) (MODEL.md §1)."""
-    if iv[0] == 5 and iv[1] == 5 and iv[2] == 3:  # SPECIALISED_VEHICLE
-        vehicle_rates_sized(y, s, fv, dy, 5, 5, 3)
-    else:
-        vehicle_rates_sized(y, s, fv, dy, iv[0], iv[1], iv[2])
+    vehicle_rates_sized(y, s, fv, dy, iv[0], iv[1], iv[2])
 
 
 def vehicle_offsets(veh: tuple[NDArray[np.float64], NDArray[np.int64]]) -> NDArray[np.float64]:
@@ -414,13 +406,6 @@ def rhs_sized(
                 dy[o_qd + m * N + nn] += a * Yc[j, nn] * inv_mass[m, nn]
 
 
-# Sizes for which rhs_x and rk4_stages have a specialised copy, the small loops unrolled by the
-# compiler (their overhead was most of their time): the Tatra 815 plane model (5 dofs, 5 members,
-# 3 axles) with the paper's one slab mode. Each copy costs ~10 s of first compilation (cached
-# after), so there is no copy for M×N > 1, whose right-hand side the modes dominate anyway.
-SPECIALISED_VEHICLE = (5, 5, 3)
-
-
 @jit_borrow
 def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, dy, P, A, Ad, u, ud, s):
     """The coupled right-hand side with the x-factors ``X``, ``dX`` (n_axles, M) of the axles'
@@ -434,60 +419,32 @@ def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, d
     na = eps.size
     M = omega2.shape[0]
     N = omega2.shape[1]
-    if n == 5 and nm == 5 and na == 3 and M == 1 and N == 1:
-        rhs_sized(
-            y,
-            X,
-            dX,
-            eps,
-            v,
-            fv,
-            iv,
-            Yc,
-            omega2,
-            inv_mass,
-            damp,
-            friction_tanh,
-            dy,
-            P,
-            A,
-            Ad,
-            u,
-            ud,
-            s,
-            5,
-            5,
-            3,
-            1,
-            1,
-        )
-    else:
-        rhs_sized(
-            y,
-            X,
-            dX,
-            eps,
-            v,
-            fv,
-            iv,
-            Yc,
-            omega2,
-            inv_mass,
-            damp,
-            friction_tanh,
-            dy,
-            P,
-            A,
-            Ad,
-            u,
-            ud,
-            s,
-            n,
-            nm,
-            na,
-            M,
-            N,
-        )
+    rhs_sized(
+        y,
+        X,
+        dX,
+        eps,
+        v,
+        fv,
+        iv,
+        Yc,
+        omega2,
+        inv_mass,
+        damp,
+        friction_tanh,
+        dy,
+        P,
+        A,
+        Ad,
+        u,
+        ud,
+        s,
+        n,
+        nm,
+        na,
+        M,
+        N,
+    )
 
 
 @jit_borrow_inline
@@ -642,73 +599,41 @@ def rk4_stages(
     s,
 ):
     """The rest of a classical RK4 step of ``h`` [s] from ``y`` (in place) given its first stage
-    ``k1``: stages 2 and 3 at the midpoint x-factors ``Xh``, 4 at the end ones ``X1``. Dispatches to
-    the specialised sizes like :func:`rhs_x`."""
+    ``k1``: stages 2 and 3 at the midpoint x-factors ``Xh``, 4 at the end ones ``X1``."""
     n = iv[0]
     nm = iv[1]
     na = eps.size
     M = omega2.shape[0]
     N = omega2.shape[1]
-    if n == 5 and nm == 5 and na == 3 and M == 1 and N == 1:
-        rk4_stages_sized(
-            y,
-            yt,
-            k1,
-            k2,
-            k3,
-            k4,
-            h,
-            Xh,
-            dXh,
-            X1,
-            dX1,
-            eps,
-            v,
-            fv,
-            iv,
-            Yc,
-            omega2,
-            inv_mass,
-            damp,
-            friction_tanh,
-            Pt,
-            A,
-            Ad,
-            u,
-            ud,
-            s,
-            (5, 5, 3, 1, 1),
-        )
-    else:
-        rk4_stages_sized(
-            y,
-            yt,
-            k1,
-            k2,
-            k3,
-            k4,
-            h,
-            Xh,
-            dXh,
-            X1,
-            dX1,
-            eps,
-            v,
-            fv,
-            iv,
-            Yc,
-            omega2,
-            inv_mass,
-            damp,
-            friction_tanh,
-            Pt,
-            A,
-            Ad,
-            u,
-            ud,
-            s,
-            (n, nm, na, M, N),
-        )
+    rk4_stages_sized(
+        y,
+        yt,
+        k1,
+        k2,
+        k3,
+        k4,
+        h,
+        Xh,
+        dXh,
+        X1,
+        dX1,
+        eps,
+        v,
+        fv,
+        iv,
+        Yc,
+        omega2,
+        inv_mass,
+        damp,
+        friction_tanh,
+        Pt,
+        A,
+        Ad,
+        u,
+        ud,
+        s,
+        (n, nm, na, M, N),
+    )
 
 
 @_jit
