@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pavedyn.slab.basis import SineBasis
+from pavedyn.slab.protocol import ModalBasis
 from pavedyn.vehicles.model import AssembledVehicle
 
 
@@ -62,20 +63,27 @@ def schedule(offsets: ArrayLike, lx: float, speed: float) -> Schedule:
     return Schedule(float(speed), breaks, on)
 
 
+PATH_TABLE_POINTS = 3001
+"""Points of the mode-shape tables along the wheel path of a non-sine basis (2 mm on a 6 m slab: the
+cubic Hermite error of a mode of wavelength λ is of order (2π·h/λ)⁴/384, below 1e-8 for λ ≥ 0.3 m)."""
+
+
 @dataclass(frozen=True)
 class CoupledSystem:
     """A vehicle on a slab, with the arrays the kernels take.
 
     Attributes:
         vehicle: the assembled vehicle.
-        basis: the slab's modal basis.
+        basis: the slab's modal basis: the sine basis (evaluated analytically in the kernels) or any
+            other (e.g. the free-edge basis), which the kernels take as tables of its mode shapes along
+            the wheel path, interpolated by cubic Hermite polynomials.
         y_track: wheel path y [m] of every axle; or several paths, between which each axle's load is
             split equally (e.g. the two wheels of an axle). The axle then rides on the mean deflection
             of its paths, the counterpart of the split load, so the coupling stays symmetric.
     """
 
     vehicle: AssembledVehicle
-    basis: SineBasis
+    basis: ModalBasis
     y_track: float | tuple[float, ...]
 
     def __post_init__(self) -> None:
@@ -100,7 +108,7 @@ class CoupledSystem:
 
     @property
     def n_modes(self) -> int:
-        return self.basis.M * self.basis.N
+        return int(self.basis.n_modes)
 
     @property
     def mid_point(self) -> tuple[float, float]:
@@ -129,23 +137,44 @@ class CoupledSystem:
     def slab_arrays(self) -> tuple[Any, ...]:
         b = self.basis
         n_axles = self.vehicle.offsets.size
-        y_path = b.y_factors(np.asarray(self.paths)).mean(axis=1)
-        Yc = np.repeat(y_path[None, :], n_axles, axis=0)
-        return (
-            b.kx.copy(),
-            np.ascontiguousarray(Yc),
-            np.ascontiguousarray(b.omega2),
-            np.ascontiguousarray(1.0 / b.modal_mass),
-            np.full((b.M, b.N), 2.0 * b.plate.omega_b),
+        if isinstance(b, SineBasis):
+            y_path = b.y_factors(np.asarray(self.paths)).mean(axis=1)
+            Yc = np.repeat(y_path[None, :], n_axles, axis=0)
+            return (
+                b.kx.copy(),
+                np.ascontiguousarray(Yc),
+                np.ascontiguousarray(b.omega2),
+                np.ascontiguousarray(1.0 / b.modal_mass),
+                np.full((b.M, b.N), 2.0 * b.plate.omega_b),
+                np.zeros((0, 0)),
+                np.zeros((0, 0)),
+            )
+        from pavedyn.integrators.kernels import tabulated_slab_arrays  # integrators import this module
+
+        lx = b.plate.lx
+        x_grid = np.linspace(0.0, lx, PATH_TABLE_POINTS)
+        tables = [b.path_table(y, x_grid) for y in self.paths]
+        phi = np.mean([t[0] for t in tables], axis=0)
+        dphi = np.mean([t[1] for t in tables], axis=0)
+        return tabulated_slab_arrays(
+            phi,
+            dphi,
+            np.ravel(b.omega2),
+            np.ravel(b.modal_mass),
+            b.plate.omega_b,
+            n_axles,
+            lx=lx,
         )
 
     @cached_property
     def mid_factors(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         x, y = self.mid_point
-        return (
-            np.ascontiguousarray(self.basis.x_factors(x)),
-            np.ascontiguousarray(self.basis.y_factors(y)),
-        )
+        if isinstance(self.basis, SineBasis):
+            return (
+                np.ascontiguousarray(self.basis.x_factors(x)),
+                np.ascontiguousarray(self.basis.y_factors(y)),
+            )
+        return np.ascontiguousarray(np.ravel(self.basis.shapes_at(x, y))), np.ones(1)
 
     def initial_state(self, r0: ArrayLike | None) -> NDArray[np.float64]:
         """State at t = 0: the vehicle displaced by ``r0``, all velocities zero, the slab at rest."""

@@ -22,11 +22,31 @@ from pavedyn.coupling import CoupledSystem
 from pavedyn.integrators.passage import RawPassage
 
 
+def path_factors(system: CoupledSystem, x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The x-factors of the kernels at positions ``x`` [m] (any shape) along the wheel path, shape
+    (*x.shape, M): sin(k_m·x) for the sine basis, else the mode-shape table interpolated by cubic
+    Hermite polynomials, as the kernels do. Zero off the slab."""
+    kx, _, _, _, _, phi, dphi = system.slab_arrays
+    lx = system.basis.plate.lx
+    on = (x >= 0.0) & (x <= lx)
+    if phi.size == 0:
+        return np.sin(x[..., None] * kx) * on[..., None]
+    nx = phi.shape[1]
+    h = lx / (nx - 1)
+    s = np.clip(x / h, 0.0, nx - 1 - 1e-12)
+    i = np.floor(s).astype(int)
+    t = (s - i)[..., None]
+    h00, h10 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t
+    h01, h11 = -2 * t**3 + 3 * t**2, t**3 - t**2
+    X = h00 * phi.T[i] + h10 * h * dphi.T[i] + h01 * phi.T[i + 1] + h11 * h * dphi.T[i + 1]
+    return np.asarray(X * on[..., None], dtype=np.float64)
+
+
 def contact_compliance(system: CoupledSystem, x: NDArray[np.float64]) -> NDArray[np.float64]:
     """Static compliance C_jk [m/N] between the axles at positions ``x`` (shape (n_t, n_axles)) along
     their wheel paths, from the modal series Σ φ(x_j)·φ(x_k) / (m·ω²); shape (n_t, n_axles, n_axles)."""
-    kx, Yc, omega2, inv_mass, _ = system.slab_arrays
-    X = np.sin(x[..., None] * kx)  # (n_t, na, M)
+    _, Yc, omega2, inv_mass, *_ = system.slab_arrays
+    X = path_factors(system, x)  # (n_t, na, M)
     # Σ_n Yc_jn·Yc_kn / (m·ω²)_mn for each m: (na, na, M)
     Ymix = np.einsum("jn,kn,mn->jkm", Yc, Yc, inv_mass / omega2)
     return np.einsum("tjm,tkm,jkm->tjk", X, X, Ymix)
@@ -50,10 +70,10 @@ def quasi_static_passage(system: CoupledSystem, speed: float, dt: float) -> RawP
     x = speed * t[:, None] - veh.offsets[None, :]
     C = contact_compliance(system, x) * on[:, :, None] * on[:, None, :]
     P, r = _equilibrium(system, C)
-    kx, Yc, omega2, inv_mass, _ = system.slab_arrays
+    _, Yc, omega2, inv_mass, *_ = system.slab_arrays
     Xmid, Ymid = system.mid_factors
     # q_mn = Σ_j ε_j·P_j·X_m(x_j)·Yc_jn / (m·ω²)_mn, evaluated only at the middle of the slab.
-    X = np.sin(x[..., None] * kx) * on[..., None]  # (n_t, na, M)
+    X = path_factors(system, x) * on[..., None]  # (n_t, na, M)
     w_mid = np.einsum("tj,tjm,jn,mn,m,n->t", P, X, Yc, inv_mass / omega2, Xmid, Ymid)
     return RawPassage(t, w_mid, P, r, segment, sched)
 

@@ -31,7 +31,7 @@ from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, Validatio
 
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import InputError
-from pavedyn.slab import Foundation, Plate, SineBasis
+from pavedyn.slab import Foundation, Plate, make_basis
 from pavedyn.study import KMH, StudySpec, Variant, speeds_range
 from pavedyn.vehicles import (
     QuarterCarParams,
@@ -190,8 +190,17 @@ class SlabSection(_Section):
     omega_b: Annotated[float, _nonneg("circular frequency of damping ω_b [rad/s]")]
     modes: Annotated[
         list[Annotated[int, Field(ge=1)]],
-        Field(min_length=2, max_length=2, description="number of sine terms [M, N] along x and y, each ≥ 1"),
+        Field(
+            min_length=2,
+            max_length=2,
+            description="size of the modal basis [M, N]: M functions along x and N along y, each ≥ 1",
+        ),
     ]
+    edges: Literal["simply_supported", "free"] = Field(
+        default="simply_supported",
+        description='"simply_supported": the paper\'s sine basis; "free": the isolated slab\'s free '
+        "edges (Rayleigh–Ritz basis with its rigid heave, pitch and roll)",
+    )
     y_track: Annotated[
         float
         | Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=1, max_length=4)],
@@ -391,7 +400,7 @@ class Case:
         """The vehicle on the slab."""
         s, f = self.model.slab, self.model.foundation
         plate = Plate(s.lx, s.ly, s.h, s.E, s.nu, s.rho, s.omega_b)
-        basis = SineBasis(plate, Foundation(f.K), s.modes[0], s.modes[1])
+        basis = make_basis(plate, Foundation(f.K), (s.modes[0], s.modes[1]), s.edges)
         vehicle = self.model.vehicle.build()
         y_track = tuple(s.y_track) if isinstance(s.y_track, list) else s.y_track
         return CoupledSystem(vehicle.assemble(), basis, y_track)
