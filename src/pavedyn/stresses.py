@@ -40,8 +40,8 @@ class StressOptions:
     tyre_pressure: float = 0.8e6
 
 
-def _loads(
-    P: FloatArray, x: FloatArray, paths: Sequence[float], lx: float, pressure: float | None
+def axle_loads(
+    P: FloatArray, x: FloatArray, paths: Sequence[float], lx: float, pressure: float | None = None
 ) -> list[Load]:
     """Point (pressure None) or patch loads of the axles on the slab, each split over its paths."""
     out = []
@@ -68,8 +68,8 @@ def stress_state(
     """The statically corrected modal state q_σ of one instant (see the module's docstring), and the
     patch loads it carries."""
     lx = basis.plate.lx
-    points = _loads(P, x, paths, lx, None)
-    patches = _loads(P, x, paths, lx, pressure)
+    points = axle_loads(P, x, paths, lx)
+    patches = axle_loads(P, x, paths, lx, pressure)
     qs = np.reshape(q, np.shape(basis.omega2)).astype(float)
     if points:
         qs = qs - basis.static_response(points) + basis.static_response(patches)

@@ -18,6 +18,7 @@ import numpy as np
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import InputError, NumericalBlowUpError
 from pavedyn.integrators import (
+    RawPassage,
     check_modal_step,
     check_rk4_step,
     integrate_ivp,
@@ -26,6 +27,7 @@ from pavedyn.integrators import (
 )
 from pavedyn.quasistatic import quasi_static_passage
 from pavedyn.results import PassageResult, StudyResult
+from pavedyn.stresses import StressOptions, axle_loads, passage_stresses
 
 KMH = 1.0 / 3.6
 """One km/h in m/s."""
@@ -62,7 +64,10 @@ class StudySpec:
         output_dt: interval of the decimated time histories [s].
         ivp_method, rtol, atol, max_step: options of the ``"scipy"`` path.
         quasi_static: also run each passage quasi-statically (inertia ignored) and report
-            ``w_qs_max_mm`` and the dynamic amplification factor ``daf_w = w_max / w_qs_max``.
+            ``w_qs_max_mm`` and the dynamic amplification factor ``daf_w = w_max / w_qs_max`` (and, with
+            ``stresses``, ``sigma_qs_max_MPa`` and ``daf_sigma``).
+        stresses: evaluate bottom-fibre stresses and probe deflections (:mod:`pavedyn.stresses`) on
+            the modal states every ``output_dt``; None for none.
     """
 
     speeds_kmh: tuple[float, ...]
@@ -75,6 +80,7 @@ class StudySpec:
     atol: float = 1e-12
     max_step: float = 1e-3
     quasi_static: bool = False
+    stresses: StressOptions | None = None
     tasks: tuple[tuple[int, int], ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -140,11 +146,48 @@ def run_passage(system: CoupledSystem, spec: StudySpec, variant: Variant, speed_
             variant=variant.name,
             time=float("nan"),
         )
+    if spec.stresses is not None:
+        result.summary.update(_stresses(system, spec, variant, speed))
     if spec.quasi_static:
-        w_qs = float(quasi_static_passage(system, speed, spec.dt).w_mid.max())
+        qs = quasi_static_passage(system, speed, spec.dt)
+        w_qs = float(qs.w_mid.max())
         result.summary["w_qs_max_mm"] = w_qs * 1e3
         result.summary["daf_w"] = float(raw.w_mid.max()) / w_qs
+        if spec.stresses is not None:
+            s_qs = _quasi_static_stress(system, spec.stresses, qs, spec.output_dt)
+            result.summary["sigma_qs_max_MPa"] = s_qs * 1e-6
+            result.summary["daf_sigma"] = result.summary["sigma_max_MPa"] * 1e6 / s_qs
     return result
+
+
+def _stresses(system: CoupledSystem, spec: StudySpec, variant: Variant, speed: float) -> dict[str, float]:
+    """Stress summary of a passage from its modal states every ``output_dt``.
+
+    The passage is integrated a second time, storing q at that interval: the summary's extremes come
+    from every step of the first run, and storing q at every step would cost n_steps × n_modes.
+    """
+    assert spec.stresses is not None
+    integrate = integrate_modal if spec.integrator == "modal" else integrate_rk4
+    raw = integrate(system, speed, variant.r0, spec.dt, dt_out=spec.output_dt, store_q=True)
+    assert raw.q is not None
+    x = speed * raw.t[:, None] - system.vehicle.offsets[None, :]
+    return passage_stresses(system.basis, raw.q, raw.P, x, system.paths, spec.stresses)
+
+
+def _quasi_static_stress(
+    system: CoupledSystem, options: StressOptions, qs: RawPassage, every: float
+) -> float:
+    """Largest bottom-fibre stress [Pa] of the quasi-static passage, on instants every ``every`` [s]."""
+    keep = np.unique(np.searchsorted(qs.t, np.arange(0.0, qs.t[-1], every)))
+    x = qs.schedule.speed * qs.t[keep, None] - system.vehicle.offsets[None, :]
+    basis = system.basis
+    q = np.array(
+        [
+            np.ravel(basis.static_response(axle_loads(P, xi, system.paths, basis.plate.lx)))
+            for P, xi in zip(qs.P[keep], x, strict=True)
+        ]
+    )
+    return passage_stresses(basis, q, qs.P[keep], x, system.paths, options)["sigma_max_MPa"] * 1e6
 
 
 def _run_task(system: CoupledSystem, spec: StudySpec, task: tuple[int, int]) -> PassageResult:

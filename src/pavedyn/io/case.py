@@ -32,6 +32,7 @@ from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, Validatio
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import InputError
 from pavedyn.slab import Foundation, Plate, make_basis
+from pavedyn.stresses import StressOptions
 from pavedyn.study import KMH, StudySpec, Variant, speeds_range
 from pavedyn.vehicles import (
     QuarterCarParams,
@@ -295,6 +296,29 @@ class OutputSection(_Section):
     histories: bool = Field(default=True, description="write histories.nc (time histories, NetCDF)")
     figures: bool = Field(default=True, description="write figures/ (PNG and SVG)")
     report: bool = Field(default=True, description="write report.html (needs figures for its plots)")
+    stresses: bool = Field(
+        default=False,
+        description="add the largest bottom-fibre principal stress over the slab and the passage, "
+        "sigma_max_MPa (and where it is, x_sigma_max_m, y_sigma_max_m); implied by probes",
+    )
+    probes: Annotated[
+        list[
+            Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=2, max_length=2)]
+        ],
+        Field(
+            description="points [[x, y], ...] [m] on the slab: adds w_max_mm_p<i> (largest deflection "
+            "there) and sigma_max_MPa_p<i> (largest bottom-fibre principal stress there), i from 1"
+        ),
+    ] = []
+    tyre_pressure: Annotated[
+        float,
+        Field(
+            gt=0.0,
+            allow_inf_nan=False,
+            description="tyre contact pressure [Pa] for the stresses: each wheel load P acts on a square "
+            "patch of area P/tyre_pressure",
+        ),
+    ] = 0.8e6
     quasi_static: bool = Field(
         default=False,
         description="also run every passage quasi-statically (inertia ignored) and add the columns "
@@ -419,7 +443,15 @@ class Case:
             integrator=st.integrator,
             output_dt=st.output_dt,
             quasi_static=self.model.output.quasi_static,
+            stresses=self._stress_options(),
         )
+
+    def _stress_options(self) -> StressOptions | None:
+        out = self.model.output
+        if not (out.stresses or out.probes):
+            return None
+        probes = tuple((float(p[0]), float(p[1])) for p in out.probes)
+        return StressOptions(probes=probes, tyre_pressure=out.tyre_pressure)
 
     def with_values(self, values: dict[str, Any]) -> Case:
         """A new case with some values replaced, by dotted key path (``{"study.dt": 5e-5}``,
@@ -669,6 +701,19 @@ def _cross_checks(data: dict[str, Any]) -> list[str]:
                 f"{key} = {y:g}: the wheel path lies outside the slab, 0 < y_track < ly = {ly:g} m"
                 + (" (on an edge the sine basis carries no load)" if y in (0.0, ly) else "")
             )
+
+    lx = _real(slab, "lx")
+    output = _table(data, "output")
+    probes = output.get("probes")
+    if isinstance(probes, list) and lx is not None and ly is not None:
+        for i, p in enumerate(probes):
+            if isinstance(p, list) and len(p) == 2:
+                px, py = _real({"v": p[0]}, "v"), _real({"v": p[1]}, "v")
+                if px is not None and py is not None and not (0.0 <= px <= lx and 0.0 <= py <= ly):
+                    problems.append(
+                        f"output.probes[{i}] = {p!r}: the point lies outside the slab, "
+                        f"0 ≤ x ≤ lx = {lx:g} m, 0 ≤ y ≤ ly = {ly:g} m"
+                    )
 
     model = vehicle.get("model")
     if model == "moving_force":
