@@ -46,3 +46,20 @@ def test_dynamic_part_is_kept() -> None:
     plus = passage_stresses(BASIS, (q_static + mode)[None, :], np.array([[P]]), x[:, None], [1.875], opts)
     d_probe = float(stress_at(BASIS, mode.reshape(25, 25), 3.0, 0.5).sigma_x)
     assert np.isclose(plus["sigma_max_MPa_p1"] - base["sigma_max_MPa_p1"], d_probe * 1e-6, rtol=1e-6)
+
+
+def test_given_contact_patch_equals_the_pressure_square_of_the_same_sides() -> None:
+    """A given rectangle with the sides of the pressure-derived square (√(P/p)) loads the slab
+    identically (1e-12), and a longer patch spreads the load, lowering the peak stress under it."""
+    xs = np.array([3.0])
+    q = BASIS.static_response(Load(P, 3.0, 1.875)).ravel()[None, :]
+    side = float(np.sqrt(P / PRESSURE))
+    square = passage_stresses(BASIS, q, np.array([[P]]), xs[:, None], [1.875], StressOptions((), PRESSURE))
+    given = passage_stresses(
+        BASIS, q, np.array([[P]]), xs[:, None], [1.875], StressOptions((), PRESSURE, (side, side))
+    )
+    longer = passage_stresses(
+        BASIS, q, np.array([[P]]), xs[:, None], [1.875], StressOptions((), PRESSURE, (3 * side, side))
+    )
+    assert np.isclose(given["sigma_max_MPa"], square["sigma_max_MPa"], rtol=1e-12)
+    assert longer["sigma_max_MPa"] < square["sigma_max_MPa"]

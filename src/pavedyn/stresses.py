@@ -34,23 +34,34 @@ class StressOptions:
     Attributes:
         probes: points (x, y) [m] on the slab.
         tyre_pressure: contact pressure [Pa] that sets each patch's area P/p (square patches).
+        patch: sides (a along x, b along y) [m] of a given contact rectangle, used instead of the
+            pressure-derived square when not None.
     """
 
     probes: tuple[tuple[float, float], ...] = ()
     tyre_pressure: float = 0.8e6
+    patch: tuple[float, float] | None = None
 
 
 def axle_loads(
-    P: FloatArray, x: FloatArray, paths: Sequence[float], lx: float, pressure: float | None = None
+    P: FloatArray,
+    x: FloatArray,
+    paths: Sequence[float],
+    lx: float,
+    pressure: float | None = None,
+    patch: tuple[float, float] | None = None,
 ) -> list[Load]:
-    """Point (pressure None) or patch loads of the axles on the slab, each split over its paths."""
+    """Loads of the axles on the slab, each split over its paths: point loads, or patches of the given
+    sides ``patch`` (a, b) [m], or square patches of area P/``pressure``."""
     out = []
     share = 1.0 / len(paths)
     for Pj, xj in zip(P, x, strict=True):
         if not (0.0 <= xj <= lx) or Pj <= 0.0:
             continue
         for y in paths:
-            if pressure is None:
+            if patch is not None:
+                out.append(Load(float(Pj * share), float(xj), float(y), patch[0], patch[1]))
+            elif pressure is None:
                 out.append(Load(float(Pj * share), float(xj), float(y)))
             else:
                 out.append(Load.from_pressure(float(Pj * share), float(xj), float(y), pressure))
@@ -64,12 +75,13 @@ def stress_state(
     x: FloatArray,
     paths: Sequence[float],
     pressure: float,
+    patch: tuple[float, float] | None = None,
 ) -> tuple[FloatArray, list[Load]]:
     """The statically corrected modal state q_σ of one instant (see the module's docstring), and the
     patch loads it carries."""
     lx = basis.plate.lx
     points = axle_loads(P, x, paths, lx)
-    patches = axle_loads(P, x, paths, lx, pressure)
+    patches = axle_loads(P, x, paths, lx, pressure, patch)
     qs = np.reshape(q, np.shape(basis.omega2)).astype(float)
     if points:
         qs = qs - basis.static_response(points) + basis.static_response(patches)
@@ -105,7 +117,7 @@ def passage_stresses(
     under = np.full(n_t, -np.inf)
     states: list[tuple[FloatArray, list[Load]]] = []
     for i in range(n_t):
-        qs, patches = stress_state(basis, q[i], P[i], x[i], paths, options.tyre_pressure)
+        qs, patches = stress_state(basis, q[i], P[i], x[i], paths, options.tyre_pressure, options.patch)
         states.append((qs, patches))
         for k, (xp, yp) in enumerate(options.probes):
             probe_w[i, k] = float(basis.deflection(np.reshape(q[i], np.shape(basis.omega2)), xp, yp))

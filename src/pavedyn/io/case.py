@@ -319,6 +319,15 @@ class OutputSection(_Section):
             "patch of area P/tyre_pressure",
         ),
     ] = 0.8e6
+    contact_patch: Annotated[
+        list[Annotated[float, Field(gt=0.0, allow_inf_nan=False)]] | None,
+        Field(
+            min_length=2,
+            max_length=2,
+            description="sides [a, b] [m] of the tyre contact rectangle (a along x) for the stresses, "
+            "instead of the square of area P/tyre_pressure",
+        ),
+    ] = None
     quasi_static: bool = Field(
         default=False,
         description="also run every passage quasi-statically (inertia ignored) and add the columns "
@@ -451,7 +460,8 @@ class Case:
         if not (out.stresses or out.probes):
             return None
         probes = tuple((float(p[0]), float(p[1])) for p in out.probes)
-        return StressOptions(probes=probes, tyre_pressure=out.tyre_pressure)
+        patch = None if out.contact_patch is None else (out.contact_patch[0], out.contact_patch[1])
+        return StressOptions(probes=probes, tyre_pressure=out.tyre_pressure, patch=patch)
 
     def with_values(self, values: dict[str, Any]) -> Case:
         """A new case with some values replaced, by dotted key path (``{"study.dt": 5e-5}``,
