@@ -7,6 +7,7 @@ compilation; ``pavedyn.study.run_study`` submits the slowest passages (lowest sp
 wall times, the speed-up, the time of the warm-up and whether the summaries are identical.
 
     .venv/bin/python benchmarks/bench_jobs.py            # --jobs 2 --modes 25
+    .venv/bin/python benchmarks/bench_jobs.py --quick    # 3×3 modes, two speeds: checks the script runs
 """
 
 from __future__ import annotations
@@ -36,9 +37,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--modes", type=int, default=25)
+    ap.add_argument("--quick", action="store_true", help="3×3 modes, two speeds (the tests run this)")
     args = ap.parse_args()
     print("machine:", paper_case.machine())
     case = _case(args.modes)
+    if args.quick:
+        args.modes = 3
+        case = _case(3).with_values({"study.speeds_kmh": [60.0, 120.0]})
     print(f"warm-up in the main process: {_warm(args.modes):.2f} s")
 
     w0 = time.perf_counter()

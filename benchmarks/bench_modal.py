@@ -10,6 +10,7 @@ inside its stability limit as a cross-check.
 
     .venv/bin/python benchmarks/bench_modal.py
     .venv/bin/python benchmarks/bench_modal.py --make-golden     # ~1 min
+    .venv/bin/python benchmarks/bench_modal.py --quick           # 5×5, one speed: checks the script runs
 """
 
 from __future__ import annotations
@@ -44,8 +45,14 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--make-golden", action="store_true")
     ap.add_argument("--dts", default="1e-4,2e-4,5e-4,1e-3")
+    ap.add_argument("--quick", action="store_true", help="5×5 modes, one speed (the tests run this)")
     args = ap.parse_args()
     print("machine:", paper_case.machine())
+    full_speeds = paper_case.SPEEDS_KMH
+    modes, sizes = 25, (10, 20, 40, 80)
+    if args.quick:  # what the script does, in seconds: the golden is still the 101×101 one (at 60 km/h)
+        paper_case.SPEEDS_KMH = np.array([60.0])
+        modes, sizes, args.dts = 5, (5,), "2e-4"
     if args.make_golden:
         sys101 = paper_case.system(101, 101)
         c0 = time.process_time()
@@ -64,9 +71,11 @@ def main() -> None:
             )
         )
         print(f"golden written ({time.process_time() - c0:.1f} s CPU): {GOLDEN}")
-    ref = np.array(json.loads(GOLDEN.read_text())["w_max_m"])
-    system = paper_case.system(25, 25)
-    for M in (25, 101):
+    golden = json.loads(GOLDEN.read_text())
+    ref = np.array(golden["w_max_m"]).reshape(len(golden["variants"]), len(full_speeds))
+    ref = ref[:, np.isin(full_speeds, paper_case.SPEEDS_KMH)].ravel()
+    system = paper_case.system(modes, modes)
+    for M in (modes,) if args.quick else (modes, 101):
         s = paper_case.system(M, M)
         lim = rk4_step_limit(np.concatenate([vehicle_eigenvalues(s), slab_eigenvalues(s)]))
         modal_lim = check_modal_step(s, 1e-4)
@@ -82,7 +91,7 @@ def main() -> None:
         worst = max(it[1] for it in iters)
         unconverged = sum(it[2] for it in iters)
         print(
-            f"25x25 modal study dt = {dt:.0e} s: {cpu:6.2f} s CPU ({wall:.2f} s wall), "
+            f"{modes}x{modes} modal study dt = {dt:.0e} s: {cpu:6.2f} s CPU ({wall:.2f} s wall), "
             f"max |w_max/ref - 1| = {err:.2e}, coupling iterations ≤ {worst}/step, "
             f"unconverged steps {unconverged}"
         )
@@ -93,12 +102,12 @@ def main() -> None:
     cpu = time.process_time() - c0
     w_fast = w_by_dt[1e-4] if 1e-4 in w_by_dt else study(system, 1e-4)[0]
     print(
-        f"25x25 modal study dt = 1e-04 s, generic kernel: {cpu:6.2f} s CPU, "
+        f"{modes}x{modes} modal study dt = 1e-04 s, generic kernel: {cpu:6.2f} s CPU, "
         f"largest relative difference from the specialised one {np.abs(w_generic / w_fast - 1.0).max():.1e}"
     )
     # Cost of a step against the number of modes (one passage, 60 km/h, dt = 1e-4 s).
     v, r0 = 60 / 3.6, paper_case.VARIANTS["a"]
-    for M in (10, 20, 40, 80):
+    for M in sizes:
         s = paper_case.system(M, M)
         integrate_modal(s, v, r0, 1e-4)  # compile / load outside the timing
         c0 = time.process_time()
@@ -119,7 +128,7 @@ def main() -> None:
     b = integrate_modal(system, v, r0, 1e-4, dt_out=1e-3).stats
     assert a is not None and b is not None
     print(
-        f"25x25, 60 km/h: RK4 dt = 1.5e-5 s ({t_rk4:.2f} s CPU) vs modal dt = 1e-4 s: "
+        f"{modes}x{modes}, 60 km/h: RK4 dt = 1.5e-5 s ({t_rk4:.2f} s CPU) vs modal dt = 1e-4 s: "
         f"w_max {a.w_mid_max:.6e} / {b.w_mid_max:.6e} m, "
         f"ΔF rel. diff {np.abs((b.P_max - b.P_min) / (a.P_max - a.P_min) - 1).max():.1e}"
     )

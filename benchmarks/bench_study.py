@@ -10,6 +10,7 @@ every summary value (w_max, ΔF3, ΔF4, ΔF5) against the baseline.
 
     .venv/bin/python benchmarks/bench_study.py            # full (the baseline takes minutes)
     .venv/bin/python benchmarks/bench_study.py --no-baseline
+    .venv/bin/python benchmarks/bench_study.py --quick         # one speed: checks the script runs
 """
 
 from __future__ import annotations
@@ -75,7 +76,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--no-baseline", action="store_true")
+    ap.add_argument("--quick", action="store_true", help="one speed, one repeat (the tests run this)")
     args = ap.parse_args()
+    if args.quick:
+        paper_case.SPEEDS_KMH = np.array([90.0])
+        args.repeat = 1
     print("machine:", paper_case.machine())
     system = paper_case.system(1, 1)
     c0 = time.perf_counter()

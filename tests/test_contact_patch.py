@@ -164,7 +164,10 @@ def test_free_edge_passage_stress_converges_with_the_dynamic_basis_under_patch_c
         model = system_stress_model(system, spec.stresses)
         peaks.append(run_passage(system, spec, variant, 100.0, model).summary["sigma_max_MPa"])
     assert peaks[1] == pytest.approx(peaks[0], rel=5e-3)
-    assert 1.5 < peaks[0] < 3.0  # MPa: a concrete slab's bending stress, not a degenerate zero
+    # Against the converged value: 2.192 MPa with 32×20 and 48×30 functions (the same passage, measured
+    # for the README's convergence paragraph; a converged run, not a closed form). 16×10 came within
+    # 0.14 %; 3e-3 is the band the README states for 16×10 (0.2 %) with room for round-off.
+    assert peaks[0] == pytest.approx(2.192, rel=3e-3)
 
 
 def test_bundled_free_edge_case_is_the_readme_row() -> None:

@@ -3,6 +3,7 @@
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 from click.testing import CliRunner
 
@@ -18,8 +19,13 @@ def test_issue_example_case_runs_and_writes_its_outputs(tmp_path: Path) -> None:
     summary = pd.read_csv(out / "summary.csv")
     assert list(summary.columns[:6]) == ["variant", "speed_kmh", "w_max_mm", "dF3_kN", "dF4_kN", "dF5_kN"]
     assert list(summary["speed_kmh"]) == [5, 10, 15]
-    # Deflection downwards positive and of the order of the quasi-static one-term value (~0.07 mm).
-    assert summary["w_max_mm"].between(0.05, 0.1).all()
+    # At 5–15 km/h the passage is quasi-static for the slab (its first period is ~12 ms against a passage
+    # of 1.4 s or more), so w_max is the one-term closed form's largest static deflection under the axle
+    # loads (Navier, one sine term: w = Σ G_j sin(πx_j/lx) / (lx·ly/4 · (D·π⁴(1/lx² + 1/ly²)² + K)) at the
+    # middle). What separates them is the vehicle's own oscillation from its initial state r0, which moves
+    # the axle loads by a few per cent while the rear axles are near the middle: measured 0.04–0.18 %;
+    # 1 % leaves room for that and fails for any error in the slab's stiffness, the foundation or the loads.
+    np.testing.assert_allclose(summary["w_max_mm"], _one_term_static_w_max_mm(), rtol=1e-2)
     # The resolved case reproduces the input values.
     resolved = tomllib.loads((out / "case.resolved.toml").read_text())
     assert resolved["vehicle"]["k2"] == 800.0e3
@@ -27,3 +33,26 @@ def test_issue_example_case_runs_and_writes_its_outputs(tmp_path: Path) -> None:
     # The time courses are drawn at the speed nearest 60 km/h.
     for name in ("histories.nc", "run.json", "figures/speed_a.png", "figures/passage_a_15kmh.svg"):
         assert (out / name).is_file(), name
+
+
+def _one_term_static_w_max_mm() -> float:
+    """The largest mid-slab deflection of the example's slab (1×1 sine term, simply supported, Winkler)
+    under its vehicle's static axle loads as the vehicle crosses, from the closed form [mm]."""
+    case = tomllib.loads(EXAMPLE.read_text())
+    slab, K, veh = case["slab"], case["foundation"]["K"], case["vehicle"]
+    lx, ly = slab["lx"], slab["ly"]
+    D = slab["E"] * slab["h"] ** 3 / (12.0 * (1.0 - slab["nu"] ** 2))
+    k11 = lx * ly / 4.0 * (D * np.pi**4 * (1.0 / lx**2 + 1.0 / ly**2) ** 2 + K)
+    # Static axle loads of the Tatra 815 (the paper's statics: the body on its springs, lever arms a, b;
+    # the tandem split equally between its two axles by the balance beam).
+    g = 9.81
+    body = veh["m1"] * g
+    front = body * veh["b"] / (veh["a"] + veh["b"]) + veh["m2"] * g
+    rear = (body * veh["a"] / (veh["a"] + veh["b"]) + veh["m3"] * g) / 2.0
+    G = np.array([front, rear, rear])
+    offsets = np.array([0.0, veh["a"] + veh["b"] - veh["c"], veh["a"] + veh["b"] + veh["c"]])
+    x_front = np.linspace(0.0, lx + offsets[-1], 400_001)
+    x = x_front[:, None] - offsets[None, :]
+    on = (x >= 0.0) & (x <= lx)
+    w = (G * np.sin(np.pi * x / lx) * on).sum(axis=1) / k11
+    return float(w.max() * 1e3)

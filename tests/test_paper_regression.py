@@ -47,8 +47,9 @@ def test_paper_study_matches_golden_summary(case) -> None:  # type: ignore[no-un
 
 def test_rk4_and_solve_ivp_agree_on_paper_summary(case) -> None:  # type: ignore[no-untyped-def]
     """Issue 2, item 4: the fixed-step RK4 and the adaptive solve_ivp path (RK45, rtol 1e-8) agree within
-    0.1 % on every summary value. Checked here at five speeds spanning the range (both variants); the
-    full 26-speed check is run by benchmarks/paper_study.py."""
+    0.1 % on every summary value. Checked here at five speeds spanning the range (both variants); every
+    speed of the study is compared, against a NumPy solve_ivp baseline, by benchmarks/bench_study.py
+    (largest relative difference 1.6e-7 in the run recorded in docs/performance.md)."""
     import dataclasses
 
     spec = dataclasses.replace(case.study(), speeds_kmh=(5.0, 35.0, 70.0, 100.0, 130.0))

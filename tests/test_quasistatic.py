@@ -3,6 +3,7 @@
 import dataclasses
 
 import numpy as np
+import pytest
 
 from pavedyn.coupling import CoupledSystem
 from pavedyn.quasistatic import quasi_static_passage
@@ -61,4 +62,16 @@ def test_slow_dynamic_passage_tends_to_the_quasi_static_one() -> None:
     res = run_study(system, StudySpec(speeds_kmh=(2.0,), dt=2e-4, quasi_static=True))
     s = res.passages[0].summary
     assert abs(s["daf_w"] - 1.0) < 5e-3
-    assert s["w_qs_max_mm"] > 0.0
+    # The quasi-static w_max is the Navier series (BASIS.static_deflection, summed over the axles) of the
+    # quasi-static passage's own loads at the instant of its maximum: superposition of static point loads,
+    # 1e-9 relative (the same truncated series, summed in another order).
+    qs = quasi_static_passage(system, 2.0 / 3.6, 2e-4)
+    i = int(np.argmax(qs.w_mid))
+    x = qs.schedule.positions(qs.t[i], system.vehicle.offsets)
+    on = (x >= 0.0) & (x <= PLATE.lx)
+    navier = sum(
+        float(BASIS.static_deflection(P, xj, 1.875, PLATE.lx / 2, PLATE.ly / 2))
+        for P, xj, o in zip(qs.P[i], x, on, strict=True)
+        if o
+    )
+    assert s["w_qs_max_mm"] == pytest.approx(navier * 1e3, rel=1e-9)
