@@ -35,21 +35,11 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numba import njit
 from numba.extending import overload
 from numpy.typing import ArrayLike, NDArray
 
-# error_model="numpy": a division that could raise (Python's model) costs more than the rest of the
-# right-hand side, and no division here can be by zero (ḋc > 0, step h > 0).
-_jit = njit(cache=True, error_model="numpy")
-
-# The pieces called in the hot loops take arrays they neither allocate nor keep. Compiled without
-# numba's reference-counted runtime they skip the atomic incref/decref of every array argument on
-# entry and exit, which cost as much as all their arithmetic (half the RK4 kernel's time, measured
-# with ``perf``). ``_nrt`` is numba's own switch for this (its nopython flag "nrt"); such a function
-# must not create arrays, which these do not.
-_NO_NRT: dict[str, Any] = {"_nrt": False}  # not in numba's typing stubs
-jit_borrow = njit(cache=True, error_model="numpy", **_NO_NRT)
+from pavedyn.integrators.jit import jit as _jit
+from pavedyn.integrators.jit import jit_borrow
 
 # Observation statistics accumulated in the kernels, per quantity (w_mid, then each axle load):
 # [max, min, ∫(f - f_ref) dt, ∫(f - f_ref)² dt] with trapezoid weights inside each segment.
