@@ -233,9 +233,16 @@ def init(file: Path, preset_names: tuple[str, ...], overwrite: bool) -> None:
 @main.command()
 def presets() -> None:
     """List the bundled presets with their sources."""
+    import tomllib
+    from importlib import resources
+
     from pavedyn.io.case import bundled_cases
     from pavedyn.io.case import presets as table
 
+    # The paper's reference lives beside its reported results, the one place the README's copy is tested
+    # against (tests/test_docs_model.py).
+    reported = resources.files("pavedyn.data").joinpath("paper_reported.toml").read_text(encoding="utf-8")
+    click.echo(f"paper: {tomllib.loads(reported)['citation']}")
     for (section, name), p in table().items():
         click.echo(f"[{section}] {name}: {p.description}")
         if p.source:
