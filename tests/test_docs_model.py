@@ -125,7 +125,8 @@ def _citation() -> str:
 def test_citation_names_the_paper() -> None:
     """Authors and title as the paper's own first page gives them."""
     paper = _citation()
-    for part in ("Daniela Kuchárová", "Gabriela Lajčáková", "Modelling of moving load effect on concrete pavements"):
+    title = "Modelling of moving load effect on concrete pavements"
+    for part in ("Daniela Kuchárová", "Gabriela Lajčáková", title):
         assert part in paper
 
 
