@@ -121,7 +121,7 @@ def test_fitter_recovers_parameters_from_self_produced_targets() -> None:
     assert case.resolved["vehicle"]["ks"] == START["ks"]
     problem = Problem.build(case, parse_targets(_quarter_car_targets()))
     result = calibrate(problem)
-    best = result.best_start
+    best = result.identified
     assert best.reached
     for name, v in zip(problem.space.names, best.values, strict=True):
         assert v == pytest.approx(TRUE[name], rel=1e-3), name
@@ -268,7 +268,7 @@ def test_cli_calibrate_writes_its_outputs(tmp_path) -> None:  # type: ignore[no-
     res = CliRunner().invoke(main, ["calibrate", str(case), "--targets", str(targets), "--out", str(out)])
     assert res.exit_code == 0, res.output
     files = ("identified.toml", "targets.csv", "starts.csv", "spread.csv", "identifiability.json")
-    files += ("report.md",)
+    files += ("report.md", "case.calibrated.toml")
     for name in files:
         assert (out / name).is_file(), name
     res = CliRunner().invoke(main, ["calibrate", str(case), "--targets", str(targets), "--out", str(out)])

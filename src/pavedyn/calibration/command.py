@@ -24,18 +24,19 @@ class _Progress:
         if self.quiet:
             return
         t = time.perf_counter() - self.t0
+        what = "polish of start" if e.get("stage") == "polish" else "start"
         if e["event"] == "start":
-            click.echo(f"[{t:7.1f} s] start {e['start']}", err=True)
+            click.echo(f"[{t:7.1f} s] {what} {e['start']}", err=True)
         elif e["event"] == "eval":
             failed = f"  (failed: {e['failed'].splitlines()[0]})" if e.get("failed") else ""
             click.echo(
-                f"[{t:7.1f} s]   start {e['start']} eval {e['nfev']:3d}: cost {e['cost']:.4g}, "
-                f"largest target residual {100 * e['max_rel']:.3g} %{failed}",
+                f"[{t:7.1f} s]   {what} {e['start']} eval {e['nfev']:3d} ({e['studies']} studies in all): "
+                f"cost {e['cost']:.4g}, largest target residual {100 * e['max_rel']:.3g} %{failed}",
                 err=True,
             )
         elif e["event"] == "done":
             click.echo(
-                f"[{t:7.1f} s] start {e['start']} done: cost {e['cost']:.4g}, "
+                f"[{t:7.1f} s] {what} {e['start']} done: cost {e['cost']:.4g}, "
                 f"largest target residual {100 * e['max_rel']:.3g} %",
                 err=True,
             )
@@ -52,8 +53,20 @@ class _Progress:
 @click.option("--out", "out", type=click.Path(path_type=Path), required=True, help="Output directory.")
 @click.option("--overwrite", is_flag=True, help="Replace the files of a non-empty output directory.")
 @click.option("--jobs", type=click.IntRange(min=1), default=1, show_default=True, help="Parallel processes.")
-@click.option("--starts", type=click.IntRange(min=1), default=None, help="Override [fit] starts.")
-@click.option("--max-nfev", type=click.IntRange(min=1), default=None, help="Override [fit] max_nfev.")
+@click.option(
+    "--starts",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Starts in all (overrides [fit] starts): start 0 from the initial values, the others from a Latin "
+    "hypercube. The polish of the best start is not a start.",
+)
+@click.option(
+    "--max-nfev",
+    type=click.IntRange(min=1),
+    default=None,
+    help="At most N residual evaluations in each start and in the polish (overrides [fit] max_nfev and "
+    "caps [fit] polish_nfev). Each Jacobian adds one study per parameter; report.md counts every study.",
+)
 @click.option("--quiet", "-q", is_flag=True, help="No progress lines.")
 def calibrate(
     case: str,
@@ -67,48 +80,49 @@ def calibrate(
 ) -> None:
     """Fit parameters of CASE to the targets of TARGETS by bounded least squares from several starts.
 
-    Writes identified.toml, targets.csv, starts.csv, spread.csv, identifiability.json and report.md
-    into the output directory.
+    Writes case.calibrated.toml (the case with the identified values, for `pavedyn run` as it is),
+    identified.toml, targets.csv, starts.csv, spread.csv, identifiability.json and report.md into the
+    output directory, all at once when complete.
     """
     from pavedyn.calibration.fit import calibrate as run_fit
-    from pavedyn.calibration.output import target_rows, write_calibration
+    from pavedyn.calibration.output import CASE_FILE, target_rows, write_calibration
     from pavedyn.calibration.problem import Problem
     from pavedyn.calibration.targets import load_targets
     from pavedyn.io.case import load_case
+    from pavedyn.io.output import check_target
 
     t0 = time.perf_counter()
+    command = ["pavedyn", "calibrate", case, "--targets", targets, "--out", str(out), "--jobs", str(jobs)]
+    command += [f"--{k.replace('_', '-')}={v}" for k, v in (("starts", starts), ("max_nfev", max_nfev)) if v]
     try:
         tfile = load_targets(targets)
-        overrides = {k: v for k, v in (("starts", starts), ("max_nfev", max_nfev)) if v is not None}
+        fit = tfile.fit
+        overrides: dict[str, int] = {}
+        if starts is not None:
+            overrides["starts"] = starts
+        if max_nfev is not None:
+            overrides |= {"max_nfev": max_nfev, "polish_nfev": min(fit.polish_nfev, max_nfev)}
         if overrides:
-            tfile = tfile.model_copy(update={"fit": tfile.fit.model_copy(update=overrides)})
-        if out.exists() and any(out.iterdir()) and not overwrite:
-            raise _input_error(f"output directory {out} is not empty; pass --overwrite to replace its files")
-        problem = Problem.build(load_case(case), tfile)
+            tfile = tfile.model_copy(update={"fit": fit.model_copy(update=overrides)})
+        check_target(out, overwrite)
+        problem = Problem.build(load_case(case), tfile, source=targets)
         with process_executor(jobs) as ex:
             result = run_fit(problem, executor=ex, progress=_Progress(quiet))
         elapsed = time.perf_counter() - t0
-        write_calibration(
-            result, out, command=["pavedyn", *sys.argv[1:]], elapsed_s=elapsed, overwrite=overwrite
-        )
+        write_calibration(result, out, command=command, elapsed_s=elapsed, overwrite=overwrite)
     except PavedynError as err:
         click.echo(f"error: {err}", err=True)
         sys.exit(err.exit_code)
     if not quiet:
-        best = result.best_start
+        best, k = result.identified, len(result.starts)
         click.echo(
-            f"best start {best.index}: largest target residual {100 * best.max_rel:.3g} % "
-            f"({sum(s.reached for s in result.starts)}/{len(result.starts)} starts within "
-            f"{100 * problem.options.tolerance:g} %), {elapsed / 60:.1f} min; results in {out}"
+            f"identified ({best.label}): largest target residual {100 * best.max_rel:.3g} % "
+            f"({sum(s.reached for s in result.starts)} of {k} start{'s' if k > 1 else ''} within "
+            f"{100 * problem.options.tolerance:g} %), {result.studies} studies, {elapsed / 60:.1f} min; "
+            f"results in {out}, the case to run: {out / CASE_FILE}"
         )
         for r in target_rows(result):
-            click.echo(
-                f"  {r['variant']} {r['quantity']:>14}: target {r['target']:.5g}, ours {r['ours']:.5g} "
-                f"({r['diff_pct']:+.3f} %), at {r['target_speed_kmh']:g} / {r['our_speed_kmh']:g} km/h"
-            )
-
-
-def _input_error(message: str) -> PavedynError:
-    from pavedyn.errors import InputError
-
-    return InputError(message)
+            ours = "failed" if r["ours"] is None else f"{r['ours']:.5g} ({r['diff_pct']:+.3f} %)"
+            at = "" if r["target_speed_kmh"] is None else f"{r['target_speed_kmh']:g} / "
+            where = "" if r["our_speed_kmh"] is None else f", at {at}{r['our_speed_kmh']:g} km/h"
+            click.echo(f"  {r['variant']} {r['quantity']:>14}: target {r['target']:.5g}, ours {ours}{where}")

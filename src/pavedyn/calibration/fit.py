@@ -31,30 +31,57 @@ def _evaluate(problem: Problem, z: NDArray[np.float64]) -> Evaluation:
     return problem.evaluate(z)
 
 
-class _Objective:
-    """Residuals and forward-difference Jacobian of one start, with a cache of evaluated points."""
+class Evaluator:
+    """Every model evaluation of one calibration (one study per trial point), counted, and cached by
+    point: an evaluation depends on z alone, so the starts, the polish and the final Jacobian share
+    the cache, and a point is never run twice.
 
-    def __init__(self, problem: Problem, executor: Executor | None, start: int, progress: Progress | None):
+    Attributes:
+        studies: model evaluations run so far (residuals at a point, or one column of a Jacobian).
+    """
+
+    def __init__(self, problem: Problem, executor: Executor | None = None) -> None:
         self.problem = problem
         self.executor = executor
-        self.start = start
-        self.progress = progress
         self.cache: dict[bytes, Evaluation] = {}
-        self.nfev = 0
-        self.best: Evaluation | None = None
+        self.studies = 0
 
-    def _many(self, zs: list[NDArray[np.float64]]) -> list[Evaluation]:
-        todo = [z for z in zs if z.tobytes() not in self.cache]
-        if self.executor is None or len(todo) < 2:
-            done = [self.problem.evaluate(z) for z in todo]
+    def many(self, zs: list[NDArray[np.float64]]) -> list[Evaluation]:
+        """Evaluations at the points zs (in parallel through the executor where there are several)."""
+        todo = {z.tobytes(): z for z in zs if z.tobytes() not in self.cache}
+        points = list(todo.values())
+        if self.executor is None or len(points) < 2:
+            done = [self.problem.evaluate(z) for z in points]
         else:
-            done = list(self.executor.map(_evaluate, [self.problem] * len(todo), todo))
-        for z, ev in zip(todo, done, strict=True):
-            self.cache[z.tobytes()] = ev
+            done = list(self.executor.map(_evaluate, [self.problem] * len(points), points))
+        self.studies += len(points)
+        for key, ev in zip(todo, done, strict=True):
+            self.cache[key] = ev
         return [self.cache[z.tobytes()] for z in zs]
 
+
+class _Objective:
+    """Residuals and forward-difference Jacobian of one stage (a start or the polish)."""
+
+    def __init__(
+        self, problem: Problem, evaluator: Evaluator, stage: str, index: int, progress: Progress | None
+    ):
+        self.problem = problem
+        self.evaluator = evaluator
+        self.stage = stage
+        self.index = index
+        self.progress = progress
+        self.nfev = 0
+        self.studies_before = evaluator.studies
+        self.best: Evaluation | None = None
+
+    @property
+    def studies(self) -> int:
+        """Model evaluations this stage ran (points already evaluated by an earlier stage not counted)."""
+        return self.evaluator.studies - self.studies_before
+
     def fun(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
-        ev = self._many([np.array(z, dtype=float)])[0]
+        ev = self.evaluator.many([np.array(z, dtype=float)])[0]
         self.nfev += 1
         cost = 0.5 * float(ev.residuals @ ev.residuals)
         if self.best is None or cost < 0.5 * float(self.best.residuals @ self.best.residuals):
@@ -64,8 +91,10 @@ class _Objective:
             self.progress(
                 {
                     "event": "eval",
-                    "start": self.start,
+                    "stage": self.stage,
+                    "start": self.index,
                     "nfev": self.nfev,
+                    "studies": self.evaluator.studies,
                     "cost": cost,
                     "max_rel": float(np.nanmax(np.abs(rel))) if np.isfinite(rel).any() else np.inf,
                     "failed": ev.failed,
@@ -74,7 +103,7 @@ class _Objective:
         return ev.residuals
 
     def jac(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
-        return jacobian(self.problem, np.asarray(z, dtype=float), self._many)
+        return jacobian(self.problem, np.asarray(z, dtype=float), self.evaluator.many)
 
 
 def jacobian(
@@ -99,19 +128,23 @@ def jacobian(
 
 @dataclass(frozen=True)
 class StartResult:
-    """One start of the fit.
+    """One stage of the fit: a start, or the polish of the best start.
 
     Attributes:
-        index: number of the start (0: the case's own values).
+        index: number of the start (0: the parameters' initial values); for the polish, the start it
+            continues.
         z0, z: initial and final unit coordinates.
         values: final parameter values (SI).
         cost: ½·Σ residual².
         max_rel: largest relative residual of a target's value.
         reached: whether max_rel is within the tolerance.
-        nfev: residual evaluations.
+        nfev: residual evaluations, as :func:`scipy.optimize.least_squares` counts them (at most the
+            stage's ``max_nfev``; Jacobian columns not counted).
+        studies: model evaluations this stage ran: residual evaluations and Jacobian columns, less the
+            points an earlier stage had evaluated already.
         status, message: those of :func:`scipy.optimize.least_squares`.
         evaluation: the targets at the final point.
-        polished_from: for the polish, the index of the start it continues; None for a start.
+        polish: whether this is the polish (not an independent start).
     """
 
     index: int
@@ -122,10 +155,15 @@ class StartResult:
     max_rel: float
     reached: bool
     nfev: int
+    studies: int
     status: int
     message: str
     evaluation: Evaluation
-    polished_from: int | None = None
+    polish: bool = False
+
+    @property
+    def label(self) -> str:
+        return f"polish of start {self.index}" if self.polish else f"start {self.index}"
 
 
 @dataclass(frozen=True)
@@ -211,47 +249,90 @@ def identifiability(
 
 
 @dataclass(frozen=True)
+class Spread:
+    """Where the independent starts that reached the tolerance ended, for one parameter.
+
+    Attributes:
+        n: number of such starts.
+        min, max: the smallest and largest value among them (SI); None when n = 0.
+        width_fraction: (z_max - z_min), the spread as a fraction of the bounds' width in the fitted
+            coordinate (of ln p for a log parameter); None when n < 2.
+    """
+
+    n: int
+    min: float | None
+    max: float | None
+    width_fraction: float | None
+
+    def describe(self, digits: int = 5) -> str:
+        """In words: no start, one start (no spread), or min … max and the fraction of the bounds."""
+        if self.n == 0 or self.min is None or self.max is None:
+            return "no start reached the tolerance"
+        if self.n == 1 or self.width_fraction is None:
+            return "one start: no spread"
+        return (
+            f"{self.min:.{digits}g} … {self.max:.{digits}g} ({self.n} starts; "
+            f"{100 * self.width_fraction:.3g} % of the bounds' width)"
+        )
+
+
+@dataclass(frozen=True)
 class CalibrationResult:
     """The outcome of :func:`calibrate`.
 
     Attributes:
         problem: what was fitted.
-        starts: every start, in order.
+        starts: the independent starts, in order (``[fit] starts`` of them).
         best: index of the start with the lowest cost.
-        jacobian: the Jacobian at the best point.
+        polish: the polish of the best start, None without one (``polish_nfev = 0``).
+        jacobian: the Jacobian at the identified point.
         identifiability: its summary.
+        jacobian_studies: model evaluations the final Jacobian ran (points not evaluated before).
     """
 
     problem: Problem
     starts: tuple[StartResult, ...]
     best: int
+    polish: StartResult | None
     jacobian: NDArray[np.float64]
     identifiability: Identifiability
+    jacobian_studies: int
 
     @property
-    def best_start(self) -> StartResult:
-        return self.starts[self.best]
+    def identified(self) -> StartResult:
+        """The identified point: the polish where there is one (it continues the best start and keeps
+        the best point it saw, so it is never worse), else the best start."""
+        return self.polish if self.polish is not None else self.starts[self.best]
 
-    def spread(self) -> dict[str, dict[str, float]]:
-        """Per parameter, over the starts that reached the tolerance: min, max, and (max - min)/best."""
+    @property
+    def stages(self) -> tuple[StartResult, ...]:
+        """The starts, then the polish if there is one."""
+        return self.starts if self.polish is None else (*self.starts, self.polish)
+
+    @property
+    def studies(self) -> int:
+        """Every model evaluation of the calibration: starts, polish and final Jacobian."""
+        return sum(s.studies for s in self.stages) + self.jacobian_studies
+
+    def spread(self) -> dict[str, Spread]:
+        """Per parameter, over the independent starts that reached the tolerance (the polish continues
+        one of them and is not counted)."""
         reached = [s for s in self.starts if s.reached]
-        out: dict[str, dict[str, float]] = {}
-        best = self.best_start.values
+        out: dict[str, Spread] = {}
         for i, name in enumerate(self.problem.space.names):
-            vals = np.array([s.values[i] for s in reached]) if reached else np.array([np.nan])
-            out[name] = {
-                "best": float(best[i]),
-                "min": float(np.min(vals)),
-                "max": float(np.max(vals)),
-                "rel_spread": float((np.max(vals) - np.min(vals)) / abs(best[i])) if best[i] else np.nan,
-                "n": float(len(reached)),
-            }
+            if not reached:
+                out[name] = Spread(0, None, None, None)
+                continue
+            values = [float(s.values[i]) for s in reached]
+            z = [float(s.z[i]) for s in reached]
+            width = max(z) - min(z) if len(reached) > 1 else None
+            out[name] = Spread(len(reached), min(values), max(values), width)
         return out
 
 
 def start_points(problem: Problem) -> list[NDArray[np.float64]]:
-    """Start 0 from the parameters' ``initial`` values or else the case's (clipped into the bounds), the
-    others a seeded Latin hypercube."""
+    """``[fit] starts`` points: start 0 from the parameters' ``initial`` values or else the case's
+    (clipped into the bounds), the others a seeded Latin hypercube."""
     opts = problem.options
     case_values = problem.space.values_in_case(problem.resolved)
     initial = [
@@ -273,11 +354,16 @@ def fit_start(
     *,
     executor: Executor | None = None,
     progress: Progress | None = None,
+    evaluator: Evaluator | None = None,
+    polish: bool = False,
 ) -> StartResult:
-    """One bounded least-squares fit from unit coordinates z0."""
-    obj = _Objective(problem, executor, index, progress)
+    """One bounded least-squares fit from unit coordinates z0, at most ``problem.options.max_nfev``
+    residual evaluations; evaluations through ``evaluator`` (a new one on ``executor`` if None)."""
+    evaluator = evaluator or Evaluator(problem, executor)
+    stage = "polish" if polish else "start"
+    obj = _Objective(problem, evaluator, stage, index, progress)
     if progress:
-        progress({"event": "start", "start": index, "z0": z0})
+        progress({"event": "start", "stage": stage, "start": index, "z0": z0})
     sol = least_squares(
         obj.fun,
         np.clip(z0, 0.0, 1.0),
@@ -290,8 +376,9 @@ def fit_start(
         gtol=1e-10,
         max_nfev=problem.options.max_nfev,
     )
-    # least_squares returns its last accepted point; the best point seen is never worse.
-    ev = obj.cache.get(np.asarray(sol.x, dtype=float).tobytes()) or problem.evaluate(sol.x)
+    # least_squares returns its last accepted point, which fun has evaluated; the best point seen is
+    # never worse.
+    ev = evaluator.many([np.asarray(sol.x, dtype=float)])[0]
     if obj.best is not None and obj.best.residuals @ obj.best.residuals < ev.residuals @ ev.residuals:
         ev = obj.best
     rel = problem.value_residuals(ev)
@@ -305,12 +392,14 @@ def fit_start(
         max_rel=max_rel,
         reached=bool(max_rel <= problem.options.tolerance),
         nfev=obj.nfev,
+        studies=obj.studies,
         status=int(sol.status),
         message=str(sol.message),
         evaluation=ev,
+        polish=polish,
     )
     if progress:
-        progress({"event": "done", "start": index, "cost": result.cost, "max_rel": max_rel})
+        progress({"event": "done", "stage": stage, "start": index, "cost": result.cost, "max_rel": max_rel})
     return result
 
 
@@ -320,28 +409,29 @@ def calibrate(
     executor: Executor | None = None,
     progress: Progress | None = None,
 ) -> CalibrationResult:
-    """Fit from every start; Jacobian and identifiability at the best point."""
+    """Fit from each of the ``[fit] starts`` starts, polish the best one (``polish_nfev`` > 0), and
+    take the Jacobian and identifiability at the identified point."""
+    evaluator = Evaluator(problem, executor)
     starts = tuple(
-        fit_start(problem, z0, i, executor=executor, progress=progress)
+        fit_start(problem, z0, i, evaluator=evaluator, progress=progress)
         for i, z0 in enumerate(start_points(problem))
     )
     best = int(np.argmin([s.cost for s in starts]))
+    polish = None
     if problem.options.polish_nfev > 0:
         opts = problem.options.model_copy(
             update={"diff_step": problem.options.polish_diff_step, "max_nfev": problem.options.polish_nfev}
         )
-        polished = fit_start(
-            replace(problem, options=opts), starts[best].z, len(starts), executor=executor, progress=progress
+        polish = fit_start(
+            replace(problem, options=opts),
+            starts[best].z,
+            best,
+            evaluator=evaluator,
+            progress=progress,
+            polish=True,
         )
-        starts = (*starts, replace(polished, polished_from=best))
-        best = int(np.argmin([s.cost for s in starts]))
-    z = starts[best].z
-
-    def many(zs: list[NDArray[np.float64]]) -> list[Evaluation]:
-        if executor is None:
-            return [problem.evaluate(x) for x in zs]
-        return list(executor.map(_evaluate, [problem] * len(zs), zs))
-
-    J = jacobian(problem, z, many)
-    ident = identifiability(problem, J, starts[best].values)
-    return CalibrationResult(problem, starts, best, J, ident)
+    point = polish if polish is not None else starts[best]
+    before = evaluator.studies
+    J = jacobian(problem, point.z, evaluator.many)
+    ident = identifiability(problem, J, point.values)
+    return CalibrationResult(problem, starts, best, polish, J, ident, evaluator.studies - before)

@@ -1,17 +1,22 @@
-"""Writing an identification: identified values, residuals, starts and identifiability.
+"""Writing an identification: identified values, a ready case, residuals, starts and identifiability.
 
-The one place of :mod:`pavedyn.calibration` that touches the file system. ``DIR`` receives:
+The one place of :mod:`pavedyn.calibration` that touches the file system. ``DIR`` receives, all at once
+when complete (through :func:`pavedyn.io.output.staged_directory`, as ``pavedyn run`` writes):
 
-- ``identified.toml``: the identified case values, and a ready preset section (values rounded to 5
-  significant digits, each marked ``identified``);
+- ``case.calibrated.toml``: the case as it was given, presets written out, with the identified values
+  (5 significant digits) applied and the case's own time step; ``pavedyn run`` accepts it as it is;
+- ``identified.toml``: the identified case values by section (``[values.vehicle]`` …, to paste into a
+  case's sections, where they override its preset), the fitted parameters, and what the run was;
 - ``targets.csv``: every target with its value, ours, the relative difference and the speeds;
-- ``starts.csv``: every start, its initial and final parameter values, cost and whether it reached the
-  tolerance; ``spread.csv``: per parameter, the spread over the starts that reached it;
+- ``starts.csv``: every start and the polish, initial and final parameter values, cost, whether it
+  reached the tolerance, its evaluations; ``spread.csv``: per parameter, the spread over the starts
+  that reached it;
 - ``identifiability.json`` and ``report.md``: the SVD of the Jacobian at the optimum and its reading.
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 from pathlib import Path
@@ -20,11 +25,17 @@ from typing import Any
 import numpy as np
 import tomli_w
 
-from pavedyn.calibration.fit import CalibrationResult
-from pavedyn.errors import InputError
+from pavedyn.calibration.fit import CalibrationResult, StartResult
+from pavedyn.calibration.problem import set_case_value
+from pavedyn.errors import ComputationError, InputError
+from pavedyn.io.case import parse_case
+
+CASE_FILE = "case.calibrated.toml"
+DIGITS = 5
+"""Significant digits of the identified values written out."""
 
 
-def round_sig(x: float, digits: int = 5) -> float:
+def round_sig(x: float, digits: int = DIGITS) -> float:
     """x rounded to ``digits`` significant digits."""
     if x == 0.0 or not math.isfinite(x):
         return float(x)
@@ -32,8 +43,10 @@ def round_sig(x: float, digits: int = 5) -> float:
 
 
 def target_rows(result: CalibrationResult) -> list[dict[str, Any]]:
+    """One row per target at the identified point; ``target_speed_kmh`` None where the target gives no
+    speed, ``ours`` and ``diff_pct`` None where the point's passages failed."""
     p = result.problem
-    ev = result.best_start.evaluation
+    ev = result.identified.evaluation
     rel = p.value_residuals(ev)
     rows = []
     for t, v, at, r in zip(p.targets, ev.values, ev.speeds, rel, strict=True):
@@ -42,10 +55,10 @@ def target_rows(result: CalibrationResult) -> list[dict[str, Any]]:
                 "variant": t.variant,
                 "quantity": f"{t.stat} {t.column}",
                 "target": t.value,
-                "ours": float(v),
-                "diff_pct": 100.0 * float(r),
-                "target_speed_kmh": t.speed_kmh if t.speed_kmh is not None else float("nan"),
-                "our_speed_kmh": float(at),
+                "ours": float(v) if math.isfinite(v) else None,
+                "diff_pct": 100.0 * float(r) if math.isfinite(r) else None,
+                "target_speed_kmh": t.speed_kmh,
+                "our_speed_kmh": float(at) if math.isfinite(at) else None,
                 "weight": t.weight,
                 "speed_weight": t.speed_weight,
             }
@@ -53,11 +66,41 @@ def target_rows(result: CalibrationResult) -> list[dict[str, Any]]:
     return rows
 
 
-def identified_values(result: CalibrationResult, digits: int = 5) -> dict[str, float]:
+def identified_values(result: CalibrationResult, digits: int = DIGITS) -> dict[str, float]:
     """The identified case values ("section.key" → value), rounded to ``digits`` significant digits."""
     p = result.problem
-    values = np.array([round_sig(v, digits) for v in result.best_start.values])
+    values = np.array([round_sig(v, digits) for v in result.identified.values])
     return {k: round_sig(v, digits) for k, v in p.space.case_values(values).items()}
+
+
+def calibrated_case(result: CalibrationResult, command: list[str]) -> str:
+    """The text of ``case.calibrated.toml``: the resolved case with the identified values applied,
+    checked to be a valid case as written."""
+    p = result.problem
+    resolved = copy.deepcopy(p.resolved)
+    for key, value in identified_values(result).items():
+        set_case_value(resolved, key, value)
+    fit_dt = p.options.dt
+    dt_note = (
+        f"the fit ran with dt = {fit_dt:g} s ([fit] dt); the study keeps the case's dt"
+        if fit_dt is not None and fit_dt != resolved["study"].get("dt")
+        else "the study's dt is the one the fit used"
+    )
+    header = "\n".join(
+        [
+            f"# Case {p.name!r} with the values identified by `{' '.join(command)}`",
+            f"# (rounded to {DIGITS} significant digits), every preset written out; {dt_note}.",
+            "# Run it as it is:  pavedyn run case.calibrated.toml --out runs/<name>",
+            "# The fitted keys: " + ", ".join(identified_values(result)),
+            "",
+        ]
+    )
+    text = header + tomli_w.dumps(resolved)
+    try:
+        parse_case(text, source=CASE_FILE)
+    except InputError as err:
+        raise ComputationError(f"the case with the identified values applied is not valid: {err}") from None
+    return text
 
 
 def _csv(path: Path, rows: list[dict[str, Any]]) -> None:
@@ -69,54 +112,106 @@ def _csv(path: Path, rows: list[dict[str, Any]]) -> None:
 def write_calibration(
     result: CalibrationResult, out_dir: Path, *, command: list[str], elapsed_s: float, overwrite: bool = False
 ) -> None:
-    """Write the outcome of an identification into ``out_dir`` (created; refused if not empty unless
-    ``overwrite``)."""
-    out_dir = Path(out_dir)
-    if out_dir.exists() and any(out_dir.iterdir()) and not overwrite:
-        raise InputError(f"output directory {out_dir} is not empty; pass --overwrite to replace its files")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    p = result.problem
-    names = p.space.names
-    ident = result.identifiability
-    best = result.best_start
+    """Write the outcome of an identification into ``out_dir``, all files at once when every one is
+    complete (refused if the directory is not empty unless ``overwrite``)."""
+    from pavedyn.io.output import staged_directory
 
-    values = identified_values(result)
+    case_text = calibrated_case(result, command)
+    with staged_directory(Path(out_dir), overwrite) as tmp:
+        (tmp / CASE_FILE).write_text(case_text, encoding="utf-8")
+        (tmp / "identified.toml").write_text(_identified_toml(result, command), encoding="utf-8")
+        _csv(tmp / "targets.csv", target_rows(result))
+        _csv(tmp / "starts.csv", _start_rows(result))
+        _csv(tmp / "spread.csv", _spread_rows(result))
+        (tmp / "identifiability.json").write_text(
+            json.dumps(_identifiability_doc(result), indent=2), encoding="utf-8"
+        )
+        (tmp / "report.md").write_text(report(result, elapsed_s, command), encoding="utf-8")
+
+
+def _run_facts(result: CalibrationResult) -> dict[str, Any]:
+    """What ran, as identified.toml records it (the report says the same in words)."""
+    p, best = result.problem, result.identified
+    facts: dict[str, Any] = {
+        "case": p.name,
+        "targets": p.targets_source,
+        "starts": len(result.starts),
+        "starts_reaching_tolerance": sum(s.reached for s in result.starts),
+        "best_start": result.best,
+        "polished": result.polish is not None,
+        "max_rel_residual": best.max_rel,
+        "cost": best.cost,
+        "tolerance": p.options.tolerance,
+        "max_nfev": p.options.max_nfev,
+        "studies": result.studies,
+        "fit_dt_s": p.options.dt if p.options.dt is not None else p.resolved["study"]["dt"],
+    }
+    if result.polish is not None:
+        facts["polish_nfev"] = p.options.polish_nfev
+    return facts
+
+
+def _identified_toml(result: CalibrationResult, command: list[str]) -> str:
     sections: dict[str, dict[str, float]] = {}
-    for key, v in values.items():
+    for key, v in identified_values(result).items():
         section, name = key.split(".")
         sections.setdefault(section, {})[name] = v
+    names = result.problem.space.names
     doc = {
-        "identified": {
-            "case": p.name,
-            "command": " ".join(command),
-            "best_start": best.index,
-            "max_rel_residual": best.max_rel,
-            "cost": best.cost,
-            "starts_reaching_tolerance": sum(s.reached for s in result.starts),
-            "starts": len(result.starts),
-            "tolerance": p.options.tolerance,
-            "fit_dt_s": p.options.dt if p.options.dt is not None else p.resolved["study"]["dt"],
-        },
+        "identified": {**_run_facts(result), "command": " ".join(command), "case_file": CASE_FILE},
         "values": sections,
-        "parameters": {n: round_sig(float(v), 5) for n, v in zip(names, best.values, strict=True)},
+        "parameters": {n: round_sig(float(v)) for n, v in zip(names, result.identified.values, strict=True)},
     }
-    (out_dir / "identified.toml").write_text(tomli_w.dumps(doc), encoding="utf-8")
+    header = (
+        "# [values.<section>]: the identified case values. Paste a table's keys into that section of a case\n"
+        "# (they override its preset), or run case.calibrated.toml, the whole case with them applied.\n"
+        "# [parameters]: the fitted parameters by name; [identified]: what ran.\n"
+    )
+    return header + tomli_w.dumps(doc)
 
-    _csv(out_dir / "targets.csv", target_rows(result))
-    start_rows = []
-    for s in result.starts:
-        row: dict[str, Any] = {"start": s.index, "cost": s.cost, "max_rel": s.max_rel, "reached": s.reached}
-        row["polished_from"] = s.polished_from if s.polished_from is not None else ""
+
+def _start_rows(result: CalibrationResult) -> list[dict[str, Any]]:
+    p = result.problem
+    names = p.space.names
+    rows = []
+    for s in result.stages:
+        row: dict[str, Any] = {
+            "stage": "polish" if s.polish else "start",
+            "start": s.index,
+            "cost": s.cost,
+            "max_rel": s.max_rel,
+            "reached": s.reached,
+        }
         row.update({f"{n}_0": float(v) for n, v in zip(names, p.space.to_values(s.z0), strict=True)})
         row.update({n: float(v) for n, v in zip(names, s.values, strict=True)})
-        row.update({"nfev": s.nfev, "status": s.status})
-        start_rows.append(row)
-    _csv(out_dir / "starts.csv", start_rows)
-    spread = result.spread()
-    _csv(out_dir / "spread.csv", [{"parameter": n, **spread[n]} for n in names])
+        row.update({"nfev": s.nfev, "studies": s.studies, "status": s.status, "message": s.message})
+        rows.append(row)
+    return rows
 
-    ident_doc = {
-        "parameters": list(names),
+
+def _spread_rows(result: CalibrationResult) -> list[dict[str, Any]]:
+    spread = result.spread()
+    rows = []
+    for n, v in zip(result.problem.space.names, result.identified.values, strict=True):
+        sp = spread[n]
+        rows.append(
+            {
+                "parameter": n,
+                "identified": float(v),
+                "starts_reaching_tolerance": sp.n,
+                "min": sp.min,
+                "max": sp.max,
+                "spread_of_bounds_width": sp.width_fraction,
+                "note": sp.describe(),
+            }
+        )
+    return rows
+
+
+def _identifiability_doc(result: CalibrationResult) -> dict[str, Any]:
+    ident = result.identifiability
+    return {
+        "parameters": list(ident.names),
         "sigma": ident.sigma,
         "singular_values": ident.singular_values.tolist(),
         "right_singular_vectors": ident.vectors.tolist(),
@@ -130,45 +225,90 @@ def write_calibration(
         ],
         "jacobian": result.jacobian.tolist(),
     }
-    (out_dir / "identifiability.json").write_text(json.dumps(ident_doc, indent=2), encoding="utf-8")
-    (out_dir / "report.md").write_text(report(result, elapsed_s, command), encoding="utf-8")
+
+
+def _std_text(result: CalibrationResult, i: int) -> str:
+    """The approximate standard deviation of parameter i in words: relative for a log parameter, in the
+    parameter's unit and as a fraction of the bounds for a linear one (its value may be near 0)."""
+    ident, space = result.identifiability, result.problem.space
+    std_z = float(ident.std_z[i])
+    if not math.isfinite(std_z) or std_z >= 1.0:
+        return "spans the bounds"
+    if space.log[i]:
+        return f"±{100 * math.expm1(std_z * float(space.span()[i])):.3g} %"
+    return f"±{std_z * float(space.span()[i]):.4g} ({100 * std_z:.3g} % of the bounds' width)"
+
+
+def _stage_text(s: StartResult) -> str:
+    return (
+        f"{s.label}: largest target residual {100 * s.max_rel:.3g} %, cost {s.cost:.4g}, "
+        f"{s.nfev} residual evaluations, {s.studies} studies ({s.message.rstrip('.')})"
+    )
+
+
+def _num(x: float | None, fmt: str = ".5g", none: str = "—") -> str:
+    return none if x is None else format(x, fmt)
 
 
 def report(result: CalibrationResult, elapsed_s: float, command: list[str]) -> str:
     """A Markdown account of an identification."""
     p = result.problem
     ident = result.identifiability
-    best = result.best_start
+    best = result.identified
     spread = result.spread()
     n_reached = sum(s.reached for s in result.starts)
+    k = len(result.starts)
+    polish = result.polish
+    how = (
+        f"{k} start{'s' if k > 1 else ''} (start 0 from the parameters' `initial` values, the case's where "
+        "a parameter has none"
+        + (f", starts 1–{k - 1} from a Latin hypercube, seed {p.options.seed})" if k > 1 else ")")
+        + f", each at most {p.options.max_nfev} residual evaluations"
+        + (
+            f"; then the best, start {result.best}, polished: at most {p.options.polish_nfev} more, "
+            f"difference step {p.options.polish_diff_step:g} of the bounds' width"
+            if polish is not None
+            else ""
+        )
+        + "."
+    )
     lines = [
         f"# Identification of `{p.name}`",
         "",
-        f"Command: `{' '.join(command)}` ({elapsed_s / 60:.1f} min).",
+        f"Command: `{' '.join(command)}` ({elapsed_s / 60:.1f} min). Targets: `{p.targets_source}`.",
         "",
-        f"Best start {best.index}: cost {best.cost:.4g}, largest relative residual of a target value "
-        f"{100 * best.max_rel:.3g} %; {n_reached} of {len(result.starts)} starts reached the tolerance "
+        how,
+        f"{result.studies} studies in all (one per residual evaluation or Jacobian column, each point "
+        f"once; {result.jacobian_studies} for the final Jacobian).",
+        "",
+        f"Identified: {best.label}, largest relative residual of a target value {100 * best.max_rel:.3g} %; "
+        f"{n_reached} of {k} start{'s' if k > 1 else ''} reached the tolerance "
         f"({100 * p.options.tolerance:g} %).",
         "",
-        *[
-            f"Start {s.index} is the polish of start {s.polished_from} (not an independent start)."
-            for s in result.starts
-            if s.polished_from is not None
-        ],
+        *[f"- {_stage_text(s)}" for s in result.stages],
+        "",
+        "## Using the result",
+        "",
+        f"`{CASE_FILE}` is the case `{p.name}` with the identified values applied (rounded to {DIGITS} "
+        "significant digits, presets written out); run it as it is:",
+        "",
+        "```bash",
+        f"pavedyn run {CASE_FILE} --out runs/{p.name}-calibrated",
+        "```",
+        "",
+        "`identified.toml` holds the same values by section (`[values.vehicle]` …): paste a table's keys "
+        "into that section of another case, where they override its preset.",
         "",
         "## Identified parameters",
         "",
-        "| parameter | identified | bounds | spread over starts reaching the tolerance | approx. std |",
+        "| parameter | identified | bounds | spread over the starts reaching the tolerance | approx. std |",
         "|---|---|---|---|---|",
     ]
     for i, spec in enumerate(p.space.specs):
-        sp = spread[spec.name]
         pin = "" if ident.pinned[i] else " (not pinned)"
-        std = ident.std_rel[i]
-        std_s = f"±{100 * std:.3g} %" if np.isfinite(std) else "∞"
         lines.append(
-            f"| {spec.name} | {sp['best']:.5g} | [{spec.lower:g}, {spec.upper:g}] {spec.scale} | "
-            f"{sp['min']:.4g} … {sp['max']:.4g} ({100 * sp['rel_spread']:.3g} %) | {std_s}{pin} |"
+            f"| {spec.name} | {best.values[i]:.5g} | [{spec.lower:g}, {spec.upper:g}] {spec.scale} | "
+            f"{spread[spec.name].describe()} | {_std_text(result, i)}{pin} |"
         )
     lines += [
         "",
@@ -179,8 +319,9 @@ def report(result: CalibrationResult, elapsed_s: float, command: list[str]) -> s
     ]
     for r in target_rows(result):
         lines.append(
-            f"| {r['variant']} | {r['quantity']} | {r['target']:.5g} | {r['ours']:.5g} | "
-            f"{r['diff_pct']:+.3f} | {r['target_speed_kmh']:g} | {r['our_speed_kmh']:g} |"
+            f"| {r['variant']} | {r['quantity']} | {r['target']:.5g} | {_num(r['ours'], none='failed')} | "
+            f"{_num(r['diff_pct'], '+.3f', 'failed')} | {_num(r['target_speed_kmh'], 'g', 'not given')} | "
+            f"{_num(r['our_speed_kmh'], 'g')} |"
         )
     lines += [
         "",
@@ -196,8 +337,8 @@ def report(result: CalibrationResult, elapsed_s: float, command: list[str]) -> s
     if ident.weak:
         lines.append("Weak directions (combinations the targets cannot tell apart):")
         lines.append("")
-        for k in ident.weak:
-            lines.append(f"- s = {ident.singular_values[k]:.3g}: {ident.combination(k)}")
+        for j in ident.weak:
+            lines.append(f"- s = {ident.singular_values[j]:.3g}: {ident.combination(j)}")
     else:
         lines.append("No weak direction: the targets pin down every combination of the parameters.")
     lines += [
@@ -207,5 +348,7 @@ def report(result: CalibrationResult, elapsed_s: float, command: list[str]) -> s
     ]
     for i, n in enumerate(ident.names):
         pinned = "yes" if ident.pinned[i] else "no"
-        lines.append(f"| {n} | {ident.sensitivity[i]:.3g} | {ident.std_z[i]:.3g} | {pinned} |")
+        std_z = ident.std_z[i]
+        std = f"{std_z:.3g}" if std_z < 1.0 else "≥ 1: spans the bounds"
+        lines.append(f"| {n} | {ident.sensitivity[i]:.3g} | {std} | {pinned} |")
     return "\n".join(lines) + "\n"

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from pavedyn.calibration.targets import FitOptions, ParameterSpec, TargetsFile, TargetSpec
 from pavedyn.errors import ComputationError, InputError, NumericalBlowUpError
 from pavedyn.integrators.stability import rk4_step_limit, slab_eigenvalues, vehicle_eigenvalues
-from pavedyn.io.case import Case, parse_case
+from pavedyn.io.case import Case, parse_case, section_keys
 from pavedyn.results import StudyResult
 from pavedyn.study import run_study
 
@@ -161,27 +161,62 @@ class Problem:
     space: ParameterSpace
     targets: tuple[TargetSpec, ...]
     options: FitOptions
+    targets_source: str = "<targets>"
 
     @classmethod
-    def build(cls, case: Case, targets: TargetsFile) -> Problem:
+    def build(cls, case: Case, targets: TargetsFile, source: str = "<targets>") -> Problem:
+        """The problem of fitting ``targets`` (read from ``source``, named in errors) to ``case``."""
         problem = cls(
             case.name,
             copy.deepcopy(case.resolved),
             ParameterSpace(tuple(targets.parameter)),
             tuple(targets.target),
             targets.fit,
+            source,
         )
         problem.check()
         return problem
 
-    def check(self) -> None:
-        """Every parameter key and every target must exist in the case and its study."""
-        problems: list[str] = []
+    def missing_keys(self) -> dict[str, dict[str, list[str]]]:
+        """Per section of the case, the keys that the parameters set but that the section does not
+        accept (for the vehicle: keys its model does not have), each with the parameters that set it."""
+        missing: dict[str, dict[str, list[str]]] = {}
         for p in self.space.specs:
             for key in p.keys():
-                section, _ = key.split(".")
-                if section not in self.resolved:
-                    problems.append(f"parameter {p.name!r}: the case has no section [{section}] ({key})")
+                section, name, _ = _split_key(key)
+                valid = section_keys(section, self.resolved) if section in self.resolved else None
+                if valid is None or name not in valid:
+                    missing.setdefault(section, {}).setdefault(name, []).append(p.name)
+        return missing
+
+    def check(self) -> None:
+        """Every parameter key and every target must exist in the case and its study.
+
+        Keys the case does not have make one error, naming the targets file, the keys and (for the
+        vehicle) its model; no value is shown, since the values the fit would try there are not the
+        user's."""
+        missing = self.missing_keys()
+        if missing:
+            parts = []
+            for section, keys in missing.items():
+                setters = list(dict.fromkeys(n for names in keys.values() for n in names))
+                valid = section_keys(section, self.resolved) if section in self.resolved else None
+                if valid is None:
+                    what = f"the case has no section [{section}]"
+                elif section == "vehicle":
+                    model = self.resolved["vehicle"].get("model")
+                    has = ", ".join(k for k in valid if k not in ("model", "preset"))
+                    what = f"its vehicle (model {model!r}) has no {', '.join(keys)} (it has {has})"
+                else:
+                    has = ", ".join(k for k in valid if k != "preset")
+                    what = f"its [{section}] has no {', '.join(keys)} (it has {has})"
+                parts.append(f"{what}; the targets' parameters {', '.join(setters)} set them")
+            raise InputError(
+                f"targets file {self.targets_source} does not fit case {self.name}: "
+                + "; ".join(parts)
+                + ". Use a case that has these keys, or a targets file written for this case."
+            )
+        problems: list[str] = []
         try:
             case = self.case_at(self.space.values_in_case(self.resolved))
         except InputError as err:
@@ -196,7 +231,10 @@ class Problem:
             if t.stat == "at" and not np.any(np.isclose(spec.speeds_kmh, t.speed_kmh or 0.0)):
                 problems.append(f"target {t.label!r}: {t.speed_kmh:g} km/h is not a speed of the study")
         if problems:
-            raise InputError("targets do not fit the case:\n" + "\n".join(f"  - {p}" for p in problems))
+            raise InputError(
+                f"targets file {self.targets_source} does not fit case {self.name}:\n"
+                + "\n".join(f"  - {p}" for p in problems)
+            )
 
     @property
     def n_residuals(self) -> int:

@@ -568,6 +568,13 @@ def _section_class(section: str, data: Any) -> type[_Section] | None:
     return others.get(section)
 
 
+def section_keys(section: str, resolved: dict[str, Any]) -> tuple[str, ...] | None:
+    """The keys that ``[section]`` of a resolved case accepts (for the vehicle, those of its model);
+    None for a section the schema does not know."""
+    cls = _section_class(section, resolved.get(section))
+    return None if cls is None else tuple(cls.model_fields)
+
+
 def _container_class(loc: list[str], data: dict[str, Any]) -> type[_Section] | None:
     """The section class that holds the last key of ``loc`` (for 'did you mean')."""
     if len(loc) < 2:
