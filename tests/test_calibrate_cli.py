@@ -193,3 +193,33 @@ def test_run_directory_holds_a_case_that_pavedyn_run_accepts(tmp_path: Path) -> 
     assert w == pytest.approx(ours, rel=1e-4)
     report_text = (out / "report.md").read_text(encoding="utf-8")
     assert "pavedyn run case.calibrated.toml" in report_text
+
+
+def test_max_studies_bounds_the_whole_calibration(tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """--max-studies 10 with 2 starts of up to 20 evaluations and a polish of 12 (far more than 10
+    studies): the studies actually run (counted by wrapping Problem.evaluate) are at most 10, final
+    Jacobian included, equal to what identified.toml and report.md give, and the report says what the
+    budget left unrun. Too small a budget for the final Jacobian is an input error (exit 2)."""
+    calls: list[bytes] = []
+    original = Problem.evaluate
+
+    def counting(self, z):  # type: ignore[no-untyped-def]
+        calls.append(np.asarray(z, dtype=float).tobytes())
+        return original(self, z)
+
+    monkeypatch.setattr(Problem, "evaluate", counting)
+    out, runner, _ = _calibrate(tmp_path, "--max-studies", "10")
+    assert 0 < len(calls) <= 10
+    ident = tomllib.loads((out / "identified.toml").read_text(encoding="utf-8"))["identified"]
+    assert ident["studies"] == len(calls)
+    assert ident["stopped_by_max_studies"] is True and ident["max_studies"] == 10
+    rows = _rows(out / "starts.csv")
+    assert ident["starts"] == sum(r["stage"] == "start" for r in rows) and ident["starts_requested"] == 2
+    assert any(int(r["status"]) == -10 for r in rows)
+    text = (out / "report.md").read_text(encoding="utf-8")
+    assert "The budget of 10 studies (max_studies) stopped the calibration" in text
+    assert f"{len(calls)} studies in all" in text
+    args = ["calibrate", str(tmp_path / "two.toml"), "--targets", str(tmp_path / "targets.toml")]
+    res = runner.invoke(main, [*args, "--out", str(tmp_path / "o2"), "--max-studies", "3"])  # type: ignore[attr-defined]
+    assert res.exit_code == 2, res.output
+    assert "max_studies = 3" in res.output and "so 4" in res.output

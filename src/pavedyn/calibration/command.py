@@ -67,6 +67,14 @@ class _Progress:
     help="At most N residual evaluations in each start and in the polish (overrides [fit] max_nfev and "
     "caps [fit] polish_nfev). Each Jacobian adds one study per parameter; report.md counts every study.",
 )
+@click.option(
+    "--max-studies",
+    type=click.IntRange(min=1),
+    default=None,
+    help="At most N studies (model evaluations: residuals at a point or one Jacobian column) in the whole "
+    "calibration, the final Jacobian's included (overrides [fit] max_studies); the stage running when "
+    "they are used up stops at its best point, and no further start or polish runs.",
+)
 @click.option("--quiet", "-q", is_flag=True, help="No progress lines.")
 def calibrate(
     case: str,
@@ -76,6 +84,7 @@ def calibrate(
     jobs: int,
     starts: int | None,
     max_nfev: int | None,
+    max_studies: int | None,
     quiet: bool,
 ) -> None:
     """Fit parameters of CASE to the targets of TARGETS by bounded least squares from several starts.
@@ -93,7 +102,8 @@ def calibrate(
 
     t0 = time.perf_counter()
     command = ["pavedyn", "calibrate", case, "--targets", targets, "--out", str(out), "--jobs", str(jobs)]
-    command += [f"--{k.replace('_', '-')}={v}" for k, v in (("starts", starts), ("max_nfev", max_nfev)) if v]
+    given = (("starts", starts), ("max_nfev", max_nfev), ("max_studies", max_studies))
+    command += [f"--{k.replace('_', '-')}={v}" for k, v in given if v is not None]
     try:
         tfile = load_targets(targets)
         fit = tfile.fit
@@ -102,6 +112,8 @@ def calibrate(
             overrides["starts"] = starts
         if max_nfev is not None:
             overrides |= {"max_nfev": max_nfev, "polish_nfev": min(fit.polish_nfev, max_nfev)}
+        if max_studies is not None:
+            overrides["max_studies"] = max_studies
         if overrides:
             tfile = tfile.model_copy(update={"fit": fit.model_copy(update=overrides)})
         check_target(out, overwrite)

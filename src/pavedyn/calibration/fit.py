@@ -22,6 +22,10 @@ from scipy.optimize import least_squares
 from scipy.stats import qmc
 
 from pavedyn.calibration.problem import Evaluation, Problem
+from pavedyn.errors import InputError
+
+BUDGET_STATUS = -10
+"""Status of a stage that ``[fit] max_studies`` stopped (scipy's own are -1 to 4)."""
 
 Progress = Callable[[dict[str, Any]], None]
 """Called with an event dict: ``{"event": "start" | "eval" | "done", "start": i, ...}``."""
@@ -31,6 +35,10 @@ def _evaluate(problem: Problem, z: NDArray[np.float64]) -> Evaluation:
     return problem.evaluate(z)
 
 
+class BudgetExhausted(Exception):
+    """The fit has used the studies ``[fit] max_studies`` leaves it (stops the running stage)."""
+
+
 class Evaluator:
     """Every model evaluation of one calibration (one study per trial point), counted, and cached by
     point: an evaluation depends on z alone, so the starts, the polish and the final Jacobian share
@@ -38,18 +46,27 @@ class Evaluator:
 
     Attributes:
         studies: model evaluations run so far (residuals at a point, or one column of a Jacobian).
+        limit: most studies :meth:`many` may run in all (None: no bound); a call that would go beyond
+            raises :class:`BudgetExhausted` and runs nothing.
     """
 
-    def __init__(self, problem: Problem, executor: Executor | None = None) -> None:
+    def __init__(self, problem: Problem, executor: Executor | None = None, limit: int | None = None):
         self.problem = problem
         self.executor = executor
+        self.limit = limit
         self.cache: dict[bytes, Evaluation] = {}
         self.studies = 0
+
+    @property
+    def exhausted(self) -> bool:
+        return self.limit is not None and self.studies >= self.limit
 
     def many(self, zs: list[NDArray[np.float64]]) -> list[Evaluation]:
         """Evaluations at the points zs (in parallel through the executor where there are several)."""
         todo = {z.tobytes(): z for z in zs if z.tobytes() not in self.cache}
         points = list(todo.values())
+        if self.limit is not None and self.studies + len(points) > self.limit:
+            raise BudgetExhausted
         if self.executor is None or len(points) < 2:
             done = [self.problem.evaluate(z) for z in points]
         else:
@@ -282,7 +299,8 @@ class CalibrationResult:
 
     Attributes:
         problem: what was fitted.
-        starts: the independent starts, in order (``[fit] starts`` of them).
+        starts: the independent starts that ran, in order (``[fit] starts`` of them, fewer where
+            ``[fit] max_studies`` stopped the calibration).
         best: index of the start with the lowest cost.
         polish: the polish of the best start, None without one (``polish_nfev = 0``).
         jacobian: the Jacobian at the identified point.
@@ -308,6 +326,16 @@ class CalibrationResult:
     def stages(self) -> tuple[StartResult, ...]:
         """The starts, then the polish if there is one."""
         return self.starts if self.polish is None else (*self.starts, self.polish)
+
+    @property
+    def stopped_by_budget(self) -> bool:
+        """Whether ``[fit] max_studies`` stopped a stage or left a start or the polish unrun."""
+        opts = self.problem.options
+        return (
+            any(s.status == BUDGET_STATUS for s in self.stages)
+            or len(self.starts) < opts.starts
+            or (opts.polish_nfev > 0 and self.polish is None)
+        )
 
     @property
     def studies(self) -> int:
@@ -356,29 +384,42 @@ def fit_start(
     progress: Progress | None = None,
     evaluator: Evaluator | None = None,
     polish: bool = False,
-) -> StartResult:
+) -> StartResult | None:
     """One bounded least-squares fit from unit coordinates z0, at most ``problem.options.max_nfev``
-    residual evaluations; evaluations through ``evaluator`` (a new one on ``executor`` if None)."""
+    residual evaluations; evaluations through ``evaluator`` (a new one on ``executor`` if None).
+
+    Where the evaluator's budget runs out, the fit stops at its best point (status
+    :data:`BUDGET_STATUS`); None if it ran out before the first evaluation."""
     evaluator = evaluator or Evaluator(problem, executor)
     stage = "polish" if polish else "start"
     obj = _Objective(problem, evaluator, stage, index, progress)
     if progress:
         progress({"event": "start", "stage": stage, "start": index, "z0": z0})
-    sol = least_squares(
-        obj.fun,
-        np.clip(z0, 0.0, 1.0),
-        jac=obj.jac,
-        bounds=(0.0, 1.0),
-        method="trf",
-        x_scale=1.0,
-        ftol=1e-10,
-        xtol=1e-8,
-        gtol=1e-10,
-        max_nfev=problem.options.max_nfev,
-    )
-    # least_squares returns its last accepted point, which fun has evaluated; the best point seen is
-    # never worse.
-    ev = evaluator.many([np.asarray(sol.x, dtype=float)])[0]
+    try:
+        sol = least_squares(
+            obj.fun,
+            np.clip(z0, 0.0, 1.0),
+            jac=obj.jac,
+            bounds=(0.0, 1.0),
+            method="trf",
+            x_scale=1.0,
+            ftol=1e-10,
+            xtol=1e-8,
+            gtol=1e-10,
+            max_nfev=problem.options.max_nfev,
+        )
+        status, message = int(sol.status), str(sol.message)
+        # least_squares returns its last accepted point, which fun has evaluated; the best point seen
+        # is never worse.
+        ev = evaluator.many([np.asarray(sol.x, dtype=float)])[0]
+    except BudgetExhausted:
+        if obj.best is None:
+            return None
+        status = BUDGET_STATUS
+        message = (
+            f"stopped at its best point: the calibration's {problem.options.max_studies} studies are used up"
+        )
+        ev = obj.best
     if obj.best is not None and obj.best.residuals @ obj.best.residuals < ev.residuals @ ev.residuals:
         ev = obj.best
     rel = problem.value_residuals(ev)
@@ -393,8 +434,8 @@ def fit_start(
         reached=bool(max_rel <= problem.options.tolerance),
         nfev=obj.nfev,
         studies=obj.studies,
-        status=int(sol.status),
-        message=str(sol.message),
+        status=status,
+        message=message,
         evaluation=ev,
         polish=polish,
     )
@@ -411,19 +452,34 @@ def calibrate(
 ) -> CalibrationResult:
     """Fit from each of the ``[fit] starts`` starts, polish the best one (``polish_nfev`` > 0), and
     take the Jacobian and identifiability at the identified point."""
-    evaluator = Evaluator(problem, executor)
-    starts = tuple(
-        fit_start(problem, z0, i, evaluator=evaluator, progress=progress)
-        for i, z0 in enumerate(start_points(problem))
-    )
+    opts = problem.options
+    n = problem.space.size
+    limit = None
+    if opts.max_studies is not None:
+        if opts.max_studies < n + 1:
+            raise InputError(
+                f"max_studies = {opts.max_studies} (--max-studies or [fit] max_studies): too few for {n} "
+                f"parameters; the fit needs at least 1 study and the final Jacobian {n}, so {n + 1}"
+            )
+        limit = opts.max_studies - n  # the final Jacobian's columns (its base point is the fit's)
+    evaluator = Evaluator(problem, executor, limit)
+    runs = []
+    for i, z0 in enumerate(start_points(problem)):
+        if evaluator.exhausted:
+            break
+        run = fit_start(problem, z0, i, evaluator=evaluator, progress=progress)
+        if run is None:
+            break
+        runs.append(run)
+    starts = tuple(runs)
     best = int(np.argmin([s.cost for s in starts]))
     polish = None
-    if problem.options.polish_nfev > 0:
-        opts = problem.options.model_copy(
-            update={"diff_step": problem.options.polish_diff_step, "max_nfev": problem.options.polish_nfev}
+    if opts.polish_nfev > 0 and not evaluator.exhausted:
+        polish_opts = opts.model_copy(
+            update={"diff_step": opts.polish_diff_step, "max_nfev": opts.polish_nfev}
         )
         polish = fit_start(
-            replace(problem, options=opts),
+            replace(problem, options=polish_opts),
             starts[best].z,
             best,
             evaluator=evaluator,
@@ -431,6 +487,7 @@ def calibrate(
             polish=True,
         )
     point = polish if polish is not None else starts[best]
+    evaluator.limit = None
     before = evaluator.studies
     J = jacobian(problem, point.z, evaluator.many)
     ident = identifiability(problem, J, point.values)

@@ -136,6 +136,7 @@ def _run_facts(result: CalibrationResult) -> dict[str, Any]:
         "case": p.name,
         "targets": p.targets_source,
         "starts": len(result.starts),
+        "starts_requested": p.options.starts,
         "starts_reaching_tolerance": sum(s.reached for s in result.starts),
         "best_start": result.best,
         "polished": result.polish is not None,
@@ -144,10 +145,13 @@ def _run_facts(result: CalibrationResult) -> dict[str, Any]:
         "tolerance": p.options.tolerance,
         "max_nfev": p.options.max_nfev,
         "studies": result.studies,
+        "stopped_by_max_studies": result.stopped_by_budget,
         "fit_dt_s": p.options.dt if p.options.dt is not None else p.resolved["study"]["dt"],
     }
     if result.polish is not None:
         facts["polish_nfev"] = p.options.polish_nfev
+    if p.options.max_studies is not None:
+        facts["max_studies"] = p.options.max_studies
     return facts
 
 
@@ -239,10 +243,14 @@ def _std_text(result: CalibrationResult, i: int) -> str:
     return f"±{std_z * float(space.span()[i]):.4g} ({100 * std_z:.3g} % of the bounds' width)"
 
 
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}" if n == 1 else f"{n} {noun.replace('study', 'studie')}s"
+
+
 def _stage_text(s: StartResult) -> str:
     return (
         f"{s.label}: largest target residual {100 * s.max_rel:.3g} %, cost {s.cost:.4g}, "
-        f"{s.nfev} residual evaluations, {s.studies} studies ({s.message.rstrip('.')})"
+        f"{_count(s.nfev, 'residual evaluation')}, {_count(s.studies, 'study')} ({s.message.rstrip('.')})"
     )
 
 
@@ -259,19 +267,34 @@ def report(result: CalibrationResult, elapsed_s: float, command: list[str]) -> s
     n_reached = sum(s.reached for s in result.starts)
     k = len(result.starts)
     polish = result.polish
+    opts = p.options
     how = (
         f"{k} start{'s' if k > 1 else ''} (start 0 from the parameters' `initial` values, the case's where "
         "a parameter has none"
-        + (f", starts 1–{k - 1} from a Latin hypercube, seed {p.options.seed})" if k > 1 else ")")
-        + f", each at most {p.options.max_nfev} residual evaluations"
+        + (f", starts 1–{k - 1} from a Latin hypercube, seed {opts.seed})" if k > 1 else ")")
+        + f", each at most {opts.max_nfev} residual evaluations"
+        + (f", of {opts.starts} requested" if k < opts.starts else "")
         + (
-            f"; then the best, start {result.best}, polished: at most {p.options.polish_nfev} more, "
-            f"difference step {p.options.polish_diff_step:g} of the bounds' width"
+            f"; then the best, start {result.best}, polished: at most {opts.polish_nfev} more, "
+            f"difference step {opts.polish_diff_step:g} of the bounds' width"
             if polish is not None
             else ""
         )
         + "."
     )
+    if result.stopped_by_budget:
+        left = []
+        if k < opts.starts:
+            left.append(
+                f"start{'s' if opts.starts - k > 1 else ''} {', '.join(map(str, range(k, opts.starts)))}"
+            )
+        if opts.polish_nfev > 0 and polish is None:
+            left.append("the polish")
+        how += (
+            f" The budget of {opts.max_studies} studies (max_studies) stopped the calibration"
+            + (f"; not run: {' and '.join(left)}" if left else "")
+            + "."
+        )
     lines = [
         f"# Identification of `{p.name}`",
         "",

@@ -70,6 +70,10 @@ class FitOptions(_Strict):
             transformed range [0, 1]. Large on purpose: the extremes over the speed grid are kinked
             functions of the parameters, and a step of a few per cent of the range averages over kinks.
         max_nfev: most residual evaluations per start (Jacobian columns not counted).
+        max_studies: most model evaluations (studies: residuals at a point or one Jacobian column) of
+            the whole calibration, the final Jacobian's included; None for no such bound. Once the fit
+            has used all but the final Jacobian's share, the running stage stops at its best point and
+            no further start or polish runs.
         polish_nfev: when > 0, the best start is continued for at most this many evaluations with the
             smaller step ``polish_diff_step`` (near the optimum the kinks matter less than the bias of
             a large step); reported as one more start.
@@ -86,6 +90,7 @@ class FitOptions(_Strict):
     seed: int = 0
     diff_step: Annotated[float, Field(gt=0.0, le=0.25)] = 0.02
     max_nfev: Annotated[int, Field(ge=1)] = 40
+    max_studies: Annotated[int, Field(ge=1)] | None = None
     polish_nfev: Annotated[int, Field(ge=0)] = 0
     polish_diff_step: Annotated[float, Field(gt=0.0, le=0.25)] = 0.005
     tolerance: Positive = 0.01
