@@ -73,7 +73,8 @@ class _Progress:
     default=None,
     help="At most N studies (model evaluations: residuals at a point or one Jacobian column) in the whole "
     "calibration, the final Jacobian's included (overrides [fit] max_studies); the stage running when "
-    "they are used up stops at its best point, and no further start or polish runs.",
+    "they are used up stops at its best point; a further start or the polish begins only if the budget "
+    "left allows it one Jacobian.",
 )
 @click.option("--quiet", "-q", is_flag=True, help="No progress lines.")
 def calibrate(

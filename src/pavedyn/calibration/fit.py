@@ -57,9 +57,9 @@ class Evaluator:
         self.cache: dict[bytes, Evaluation] = {}
         self.studies = 0
 
-    @property
-    def exhausted(self) -> bool:
-        return self.limit is not None and self.studies >= self.limit
+    def allows(self, studies: int) -> bool:
+        """Whether ``studies`` more fit within the limit."""
+        return self.limit is None or self.studies + studies <= self.limit
 
     def many(self, zs: list[NDArray[np.float64]]) -> list[Evaluation]:
         """Evaluations at the points zs (in parallel through the executor where there are several)."""
@@ -464,8 +464,10 @@ def calibrate(
         limit = opts.max_studies - n  # the final Jacobian's columns (its base point is the fit's)
     evaluator = Evaluator(problem, executor, limit)
     runs = []
+    # A later start begins only if the budget left allows its first point and a Jacobian there (a
+    # start that cannot take one step is no fit); the polish, whose first point is known, a Jacobian.
     for i, z0 in enumerate(start_points(problem)):
-        if evaluator.exhausted:
+        if i > 0 and not evaluator.allows(n + 1):
             break
         run = fit_start(problem, z0, i, evaluator=evaluator, progress=progress)
         if run is None:
@@ -474,7 +476,7 @@ def calibrate(
     starts = tuple(runs)
     best = int(np.argmin([s.cost for s in starts]))
     polish = None
-    if opts.polish_nfev > 0 and not evaluator.exhausted:
+    if opts.polish_nfev > 0 and evaluator.allows(n):
         polish_opts = opts.model_copy(
             update={"diff_step": opts.polish_diff_step, "max_nfev": opts.polish_nfev}
         )

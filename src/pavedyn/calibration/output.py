@@ -238,8 +238,9 @@ def _std_text(result: CalibrationResult, i: int) -> str:
     std_z = float(ident.std_z[i])
     if not math.isfinite(std_z) or std_z >= 1.0:
         return "spans the bounds"
-    if space.log[i]:
-        return f"±{100 * math.expm1(std_z * float(space.span()[i])):.3g} %"
+    if space.log[i]:  # a std of ln p: a factor, read as ± % while it is small
+        factor = math.exp(std_z * float(space.span()[i]))
+        return f"±{100 * (factor - 1.0):.3g} %" if factor < 2.0 else f"a factor of {factor:.3g} either way"
     return f"±{std_z * float(space.span()[i]):.4g} ({100 * std_z:.3g} % of the bounds' width)"
 
 

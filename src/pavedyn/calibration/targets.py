@@ -72,8 +72,8 @@ class FitOptions(_Strict):
         max_nfev: most residual evaluations per start (Jacobian columns not counted).
         max_studies: most model evaluations (studies: residuals at a point or one Jacobian column) of
             the whole calibration, the final Jacobian's included; None for no such bound. Once the fit
-            has used all but the final Jacobian's share, the running stage stops at its best point and
-            no further start or polish runs.
+            has used all but the final Jacobian's share, the running stage stops at its best point; a
+            further start or the polish begins only if the budget left allows it one Jacobian.
         polish_nfev: when > 0, the best start is continued for at most this many evaluations with the
             smaller step ``polish_diff_step`` (near the optimum the kinks matter less than the bias of
             a large step); reported as one more start.
