@@ -56,13 +56,15 @@ class _Progress:
 @click.option(
     "--starts",
     type=click.IntRange(min=1),
+    metavar="K",
     default=None,
-    help="Starts in all (overrides [fit] starts): start 0 from the initial values, the others from a Latin "
+    help="K starts in all (overrides [fit] starts): start 0 from the initial values, the others from a Latin "
     "hypercube. The polish of the best start is not a start.",
 )
 @click.option(
     "--max-nfev",
     type=click.IntRange(min=1),
+    metavar="N",
     default=None,
     help="At most N residual evaluations in each start and in the polish (overrides [fit] max_nfev and "
     "caps [fit] polish_nfev). Each Jacobian adds one study per parameter; report.md counts every study.",
@@ -70,6 +72,7 @@ class _Progress:
 @click.option(
     "--max-studies",
     type=click.IntRange(min=1),
+    metavar="N",
     default=None,
     help="At most N studies (model evaluations: residuals at a point or one Jacobian column) in the whole "
     "calibration, the final Jacobian's included (overrides [fit] max_studies); the stage running when "
