@@ -22,6 +22,10 @@ from scipy.optimize import least_squares
 from scipy.stats import qmc
 
 from pavedyn.calibration.problem import Evaluation, Problem
+from pavedyn.errors import InputError
+
+BUDGET_STATUS = -10
+"""Status of a stage that ``[fit] max_studies`` stopped (scipy's own are -1 to 4)."""
 
 Progress = Callable[[dict[str, Any]], None]
 """Called with an event dict: ``{"event": "start" | "eval" | "done", "start": i, ...}``."""
@@ -31,30 +35,70 @@ def _evaluate(problem: Problem, z: NDArray[np.float64]) -> Evaluation:
     return problem.evaluate(z)
 
 
-class _Objective:
-    """Residuals and forward-difference Jacobian of one start, with a cache of evaluated points."""
+class BudgetExhausted(Exception):
+    """The fit has used the studies ``[fit] max_studies`` leaves it (stops the running stage)."""
 
-    def __init__(self, problem: Problem, executor: Executor | None, start: int, progress: Progress | None):
+
+class Evaluator:
+    """Every model evaluation of one calibration (one study per trial point), counted, and cached by
+    point: an evaluation depends on z alone, so the starts, the polish and the final Jacobian share
+    the cache, and a point is never run twice.
+
+    Attributes:
+        studies: model evaluations run so far (residuals at a point, or one column of a Jacobian).
+        limit: most studies :meth:`many` may run in all (None: no bound); a call that would go beyond
+            raises :class:`BudgetExhausted` and runs nothing.
+    """
+
+    def __init__(self, problem: Problem, executor: Executor | None = None, limit: int | None = None):
         self.problem = problem
         self.executor = executor
-        self.start = start
-        self.progress = progress
+        self.limit = limit
         self.cache: dict[bytes, Evaluation] = {}
-        self.nfev = 0
-        self.best: Evaluation | None = None
+        self.studies = 0
 
-    def _many(self, zs: list[NDArray[np.float64]]) -> list[Evaluation]:
-        todo = [z for z in zs if z.tobytes() not in self.cache]
-        if self.executor is None or len(todo) < 2:
-            done = [self.problem.evaluate(z) for z in todo]
+    def allows(self, studies: int) -> bool:
+        """Whether ``studies`` more fit within the limit."""
+        return self.limit is None or self.studies + studies <= self.limit
+
+    def many(self, zs: list[NDArray[np.float64]]) -> list[Evaluation]:
+        """Evaluations at the points zs (in parallel through the executor where there are several)."""
+        todo = {z.tobytes(): z for z in zs if z.tobytes() not in self.cache}
+        points = list(todo.values())
+        if self.limit is not None and self.studies + len(points) > self.limit:
+            raise BudgetExhausted
+        if self.executor is None or len(points) < 2:
+            done = [self.problem.evaluate(z) for z in points]
         else:
-            done = list(self.executor.map(_evaluate, [self.problem] * len(todo), todo))
-        for z, ev in zip(todo, done, strict=True):
-            self.cache[z.tobytes()] = ev
+            done = list(self.executor.map(_evaluate, [self.problem] * len(points), points))
+        self.studies += len(points)
+        for key, ev in zip(todo, done, strict=True):
+            self.cache[key] = ev
         return [self.cache[z.tobytes()] for z in zs]
 
+
+class _Objective:
+    """Residuals and forward-difference Jacobian of one stage (a start or the polish)."""
+
+    def __init__(
+        self, problem: Problem, evaluator: Evaluator, stage: str, index: int, progress: Progress | None
+    ):
+        self.problem = problem
+        self.evaluator = evaluator
+        self.stage = stage
+        self.index = index
+        self.progress = progress
+        self.nfev = 0
+        self.studies_before = evaluator.studies
+        self.best: Evaluation | None = None
+
+    @property
+    def studies(self) -> int:
+        """Model evaluations this stage ran (points already evaluated by an earlier stage not counted)."""
+        return self.evaluator.studies - self.studies_before
+
     def fun(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
-        ev = self._many([np.array(z, dtype=float)])[0]
+        ev = self.evaluator.many([np.array(z, dtype=float)])[0]
         self.nfev += 1
         cost = 0.5 * float(ev.residuals @ ev.residuals)
         if self.best is None or cost < 0.5 * float(self.best.residuals @ self.best.residuals):
@@ -64,8 +108,10 @@ class _Objective:
             self.progress(
                 {
                     "event": "eval",
-                    "start": self.start,
+                    "stage": self.stage,
+                    "start": self.index,
                     "nfev": self.nfev,
+                    "studies": self.evaluator.studies,
                     "cost": cost,
                     "max_rel": float(np.nanmax(np.abs(rel))) if np.isfinite(rel).any() else np.inf,
                     "failed": ev.failed,
@@ -74,7 +120,7 @@ class _Objective:
         return ev.residuals
 
     def jac(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
-        return jacobian(self.problem, np.asarray(z, dtype=float), self._many)
+        return jacobian(self.problem, np.asarray(z, dtype=float), self.evaluator.many)
 
 
 def jacobian(
@@ -99,19 +145,23 @@ def jacobian(
 
 @dataclass(frozen=True)
 class StartResult:
-    """One start of the fit.
+    """One stage of the fit: a start, or the polish of the best start.
 
     Attributes:
-        index: number of the start (0: the case's own values).
+        index: number of the start (0: the parameters' initial values); for the polish, the start it
+            continues.
         z0, z: initial and final unit coordinates.
         values: final parameter values (SI).
         cost: ½·Σ residual².
         max_rel: largest relative residual of a target's value.
         reached: whether max_rel is within the tolerance.
-        nfev: residual evaluations.
+        nfev: residual evaluations, as :func:`scipy.optimize.least_squares` counts them (at most the
+            stage's ``max_nfev``; Jacobian columns not counted).
+        studies: model evaluations this stage ran: residual evaluations and Jacobian columns, less the
+            points an earlier stage had evaluated already.
         status, message: those of :func:`scipy.optimize.least_squares`.
         evaluation: the targets at the final point.
-        polished_from: for the polish, the index of the start it continues; None for a start.
+        polish: whether this is the polish (not an independent start).
     """
 
     index: int
@@ -122,10 +172,15 @@ class StartResult:
     max_rel: float
     reached: bool
     nfev: int
+    studies: int
     status: int
     message: str
     evaluation: Evaluation
-    polished_from: int | None = None
+    polish: bool = False
+
+    @property
+    def label(self) -> str:
+        return f"polish of start {self.index}" if self.polish else f"start {self.index}"
 
 
 @dataclass(frozen=True)
@@ -211,47 +266,101 @@ def identifiability(
 
 
 @dataclass(frozen=True)
+class Spread:
+    """Where the independent starts that reached the tolerance ended, for one parameter.
+
+    Attributes:
+        n: number of such starts.
+        min, max: the smallest and largest value among them (SI); None when n = 0.
+        width_fraction: (z_max - z_min), the spread as a fraction of the bounds' width in the fitted
+            coordinate (of ln p for a log parameter); None when n < 2.
+    """
+
+    n: int
+    min: float | None
+    max: float | None
+    width_fraction: float | None
+
+    def describe(self, digits: int = 5) -> str:
+        """In words: no start, one start (no spread), or min … max and the fraction of the bounds."""
+        if self.n == 0 or self.min is None or self.max is None:
+            return "no start reached the tolerance"
+        if self.n == 1 or self.width_fraction is None:
+            return "one start: no spread"
+        return (
+            f"{self.min:.{digits}g} … {self.max:.{digits}g} ({self.n} starts; "
+            f"{100 * self.width_fraction:.3g} % of the bounds' width)"
+        )
+
+
+@dataclass(frozen=True)
 class CalibrationResult:
     """The outcome of :func:`calibrate`.
 
     Attributes:
         problem: what was fitted.
-        starts: every start, in order.
+        starts: the independent starts that ran, in order (``[fit] starts`` of them, fewer where
+            ``[fit] max_studies`` stopped the calibration).
         best: index of the start with the lowest cost.
-        jacobian: the Jacobian at the best point.
+        polish: the polish of the best start, None without one (``polish_nfev = 0``).
+        jacobian: the Jacobian at the identified point.
         identifiability: its summary.
+        jacobian_studies: model evaluations the final Jacobian ran (points not evaluated before).
     """
 
     problem: Problem
     starts: tuple[StartResult, ...]
     best: int
+    polish: StartResult | None
     jacobian: NDArray[np.float64]
     identifiability: Identifiability
+    jacobian_studies: int
 
     @property
-    def best_start(self) -> StartResult:
-        return self.starts[self.best]
+    def identified(self) -> StartResult:
+        """The identified point: the polish where there is one (it continues the best start and keeps
+        the best point it saw, so it is never worse), else the best start."""
+        return self.polish if self.polish is not None else self.starts[self.best]
 
-    def spread(self) -> dict[str, dict[str, float]]:
-        """Per parameter, over the starts that reached the tolerance: min, max, and (max - min)/best."""
+    @property
+    def stages(self) -> tuple[StartResult, ...]:
+        """The starts, then the polish if there is one."""
+        return self.starts if self.polish is None else (*self.starts, self.polish)
+
+    @property
+    def stopped_by_budget(self) -> bool:
+        """Whether ``[fit] max_studies`` stopped a stage or left a start or the polish unrun."""
+        opts = self.problem.options
+        return (
+            any(s.status == BUDGET_STATUS for s in self.stages)
+            or len(self.starts) < opts.starts
+            or (opts.polish_nfev > 0 and self.polish is None)
+        )
+
+    @property
+    def studies(self) -> int:
+        """Every model evaluation of the calibration: starts, polish and final Jacobian."""
+        return sum(s.studies for s in self.stages) + self.jacobian_studies
+
+    def spread(self) -> dict[str, Spread]:
+        """Per parameter, over the independent starts that reached the tolerance (the polish continues
+        one of them and is not counted)."""
         reached = [s for s in self.starts if s.reached]
-        out: dict[str, dict[str, float]] = {}
-        best = self.best_start.values
+        out: dict[str, Spread] = {}
         for i, name in enumerate(self.problem.space.names):
-            vals = np.array([s.values[i] for s in reached]) if reached else np.array([np.nan])
-            out[name] = {
-                "best": float(best[i]),
-                "min": float(np.min(vals)),
-                "max": float(np.max(vals)),
-                "rel_spread": float((np.max(vals) - np.min(vals)) / abs(best[i])) if best[i] else np.nan,
-                "n": float(len(reached)),
-            }
+            if not reached:
+                out[name] = Spread(0, None, None, None)
+                continue
+            values = [float(s.values[i]) for s in reached]
+            z = [float(s.z[i]) for s in reached]
+            width = max(z) - min(z) if len(reached) > 1 else None
+            out[name] = Spread(len(reached), min(values), max(values), width)
         return out
 
 
 def start_points(problem: Problem) -> list[NDArray[np.float64]]:
-    """Start 0 from the parameters' ``initial`` values or else the case's (clipped into the bounds), the
-    others a seeded Latin hypercube."""
+    """``[fit] starts`` points: start 0 from the parameters' ``initial`` values or else the case's
+    (clipped into the bounds), the others a seeded Latin hypercube."""
     opts = problem.options
     case_values = problem.space.values_in_case(problem.resolved)
     initial = [
@@ -273,25 +382,44 @@ def fit_start(
     *,
     executor: Executor | None = None,
     progress: Progress | None = None,
-) -> StartResult:
-    """One bounded least-squares fit from unit coordinates z0."""
-    obj = _Objective(problem, executor, index, progress)
+    evaluator: Evaluator | None = None,
+    polish: bool = False,
+) -> StartResult | None:
+    """One bounded least-squares fit from unit coordinates z0, at most ``problem.options.max_nfev``
+    residual evaluations; evaluations through ``evaluator`` (a new one on ``executor`` if None).
+
+    Where the evaluator's budget runs out, the fit stops at its best point (status
+    :data:`BUDGET_STATUS`); None if it ran out before the first evaluation."""
+    evaluator = evaluator or Evaluator(problem, executor)
+    stage = "polish" if polish else "start"
+    obj = _Objective(problem, evaluator, stage, index, progress)
     if progress:
-        progress({"event": "start", "start": index, "z0": z0})
-    sol = least_squares(
-        obj.fun,
-        np.clip(z0, 0.0, 1.0),
-        jac=obj.jac,
-        bounds=(0.0, 1.0),
-        method="trf",
-        x_scale=1.0,
-        ftol=1e-10,
-        xtol=1e-8,
-        gtol=1e-10,
-        max_nfev=problem.options.max_nfev,
-    )
-    # least_squares returns its last accepted point; the best point seen is never worse.
-    ev = obj.cache.get(np.asarray(sol.x, dtype=float).tobytes()) or problem.evaluate(sol.x)
+        progress({"event": "start", "stage": stage, "start": index, "z0": z0})
+    try:
+        sol = least_squares(
+            obj.fun,
+            np.clip(z0, 0.0, 1.0),
+            jac=obj.jac,
+            bounds=(0.0, 1.0),
+            method="trf",
+            x_scale=1.0,
+            ftol=1e-10,
+            xtol=1e-8,
+            gtol=1e-10,
+            max_nfev=problem.options.max_nfev,
+        )
+        status, message = int(sol.status), str(sol.message)
+        # least_squares returns its last accepted point, which fun has evaluated; the best point seen
+        # is never worse.
+        ev = evaluator.many([np.asarray(sol.x, dtype=float)])[0]
+    except BudgetExhausted:
+        if obj.best is None:
+            return None
+        status = BUDGET_STATUS
+        message = (
+            f"stopped at its best point: the calibration's {problem.options.max_studies} studies are used up"
+        )
+        ev = obj.best
     if obj.best is not None and obj.best.residuals @ obj.best.residuals < ev.residuals @ ev.residuals:
         ev = obj.best
     rel = problem.value_residuals(ev)
@@ -305,12 +433,14 @@ def fit_start(
         max_rel=max_rel,
         reached=bool(max_rel <= problem.options.tolerance),
         nfev=obj.nfev,
-        status=int(sol.status),
-        message=str(sol.message),
+        studies=obj.studies,
+        status=status,
+        message=message,
         evaluation=ev,
+        polish=polish,
     )
     if progress:
-        progress({"event": "done", "start": index, "cost": result.cost, "max_rel": max_rel})
+        progress({"event": "done", "stage": stage, "start": index, "cost": result.cost, "max_rel": max_rel})
     return result
 
 
@@ -320,28 +450,47 @@ def calibrate(
     executor: Executor | None = None,
     progress: Progress | None = None,
 ) -> CalibrationResult:
-    """Fit from every start; Jacobian and identifiability at the best point."""
-    starts = tuple(
-        fit_start(problem, z0, i, executor=executor, progress=progress)
-        for i, z0 in enumerate(start_points(problem))
-    )
+    """Fit from each of the ``[fit] starts`` starts, polish the best one (``polish_nfev`` > 0), and
+    take the Jacobian and identifiability at the identified point."""
+    opts = problem.options
+    n = problem.space.size
+    limit = None
+    if opts.max_studies is not None:
+        if opts.max_studies < n + 1:
+            raise InputError(
+                f"max_studies = {opts.max_studies} (--max-studies or [fit] max_studies): too few for {n} "
+                f"parameters; the fit needs at least 1 study and the final Jacobian {n}, so {n + 1}"
+            )
+        limit = opts.max_studies - n  # the final Jacobian's columns (its base point is the fit's)
+    evaluator = Evaluator(problem, executor, limit)
+    runs = []
+    # A later start begins only if the budget left allows its first point and a Jacobian there (a
+    # start that cannot take one step is no fit); the polish, whose first point is known, a Jacobian.
+    for i, z0 in enumerate(start_points(problem)):
+        if i > 0 and not evaluator.allows(n + 1):
+            break
+        run = fit_start(problem, z0, i, evaluator=evaluator, progress=progress)
+        if run is None:
+            break
+        runs.append(run)
+    starts = tuple(runs)
     best = int(np.argmin([s.cost for s in starts]))
-    if problem.options.polish_nfev > 0:
-        opts = problem.options.model_copy(
-            update={"diff_step": problem.options.polish_diff_step, "max_nfev": problem.options.polish_nfev}
+    polish = None
+    if opts.polish_nfev > 0 and evaluator.allows(n):
+        polish_opts = opts.model_copy(
+            update={"diff_step": opts.polish_diff_step, "max_nfev": opts.polish_nfev}
         )
-        polished = fit_start(
-            replace(problem, options=opts), starts[best].z, len(starts), executor=executor, progress=progress
+        polish = fit_start(
+            replace(problem, options=polish_opts),
+            starts[best].z,
+            best,
+            evaluator=evaluator,
+            progress=progress,
+            polish=True,
         )
-        starts = (*starts, replace(polished, polished_from=best))
-        best = int(np.argmin([s.cost for s in starts]))
-    z = starts[best].z
-
-    def many(zs: list[NDArray[np.float64]]) -> list[Evaluation]:
-        if executor is None:
-            return [problem.evaluate(x) for x in zs]
-        return list(executor.map(_evaluate, [problem] * len(zs), zs))
-
-    J = jacobian(problem, z, many)
-    ident = identifiability(problem, J, starts[best].values)
-    return CalibrationResult(problem, starts, best, J, ident)
+    point = polish if polish is not None else starts[best]
+    evaluator.limit = None
+    before = evaluator.studies
+    J = jacobian(problem, point.z, evaluator.many)
+    ident = identifiability(problem, J, point.values)
+    return CalibrationResult(problem, starts, best, polish, J, ident, evaluator.studies - before)
