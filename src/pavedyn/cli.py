@@ -114,6 +114,7 @@ def run(case: str, out: Path | None, overwrite: bool, jobs: int, quiet: bool, no
     from pavedyn.io.case import load_case
     from pavedyn.io.output import check_target, write_study
     from pavedyn.report import case_overview
+    from pavedyn.text import plural
 
     t0 = time.perf_counter()
     loaded = load_case(case)
@@ -122,13 +123,15 @@ def run(case: str, out: Path | None, overwrite: bool, jobs: int, quiet: bool, no
     out_dir = out if out is not None else Path("runs") / loaded.name
     check_target(out_dir, overwrite)
     spec = loaded.study()
+    if not quiet:
+        click.echo(f"{loaded.name}: {loaded.size()}", err=True)
     signal.signal(signal.SIGTERM, _terminate)
     t1 = time.perf_counter()
     with _progress(len(spec.tasks), quiet) as progress, process_executor(jobs) as ex:
         result = loaded.run(executor=ex, progress=progress)
     t2 = time.perf_counter()
     comparison = None
-    if loaded.name == "paper":
+    if loaded.reproduces_paper():
         from pavedyn.compare import compare, paper_reported
 
         comparison = compare(result.summary(), paper_reported())
@@ -150,16 +153,22 @@ def run(case: str, out: Path | None, overwrite: bool, jobs: int, quiet: bool, no
         metadata={"jobs": jobs},
     )
     if not quiet:
-        _print_summary(result.summary(), comparison)
+        _print_summary(result.summary(), comparison, out_dir / "summary.csv")
         click.echo(
-            f"{len(result.passages)} passages in {t2 - t1:.2f} s (total {time.perf_counter() - t0:.2f} s); "
-            f"results in {out_dir}"
+            f"{plural(len(result.passages), 'passage')} in {t2 - t1:.2f} s "
+            f"(total {time.perf_counter() - t0:.2f} s); results in {out_dir}"
         )
 
 
-def _print_summary(summary: Any, comparison: Any) -> None:
+MAX_TABLE_ROWS = 20
+"""Most rows of the summary table on the console; the whole table is in summary.csv."""
+
+
+def _print_summary(summary: Any, comparison: Any, csv_path: Path, max_rows: int = MAX_TABLE_ROWS) -> None:
     from rich.console import Console
     from rich.table import Table
+
+    from pavedyn.text import plural
 
     console = Console(width=max(Console().width, 100))
     if comparison is None:
@@ -167,9 +176,12 @@ def _print_summary(summary: Any, comparison: Any) -> None:
         table = Table(title="summary")
         for c in cols:
             table.add_column(c, justify="right")
-        for _, row in summary[cols].iterrows():
+        for _, row in summary[cols].head(max_rows).iterrows():
             table.add_row(*[str(row[c]) if c == "variant" else f"{row[c]:.5g}" for c in cols])
         console.print(table)
+        if len(summary) > max_rows:
+            rest = plural(len(summary) - max_rows, "more row")
+            click.echo(f"… {rest} of {len(summary)} (every row and column: {csv_path})")
         return
     table = Table(title="The paper's reported extremes beside ours (MODEL.md §5)")
     for c in ("variant", "quantity", "paper", "ours", "diff %", "paper at km/h", "ours at km/h"):
@@ -191,18 +203,22 @@ def _print_summary(summary: Any, comparison: Any) -> None:
 @click.argument("case")
 def validate(case: str) -> None:
     """Check CASE without running it: every problem is reported, exit code 2 if any."""
-    from pavedyn.integrators import check_rk4_step
+    from pavedyn.integrators import check_modal_step, check_rk4_step
     from pavedyn.io.case import load_case
+    from pavedyn.text import plural
 
     loaded = load_case(case)
     for note in loaded.notes():
         click.echo(f"note: {note}", err=True)
     spec = loaded.study()
-    msg = f"{case}: valid ({len(spec.variants)} variant(s) × {len(spec.speeds_kmh)} speed(s)"
-    if spec.integrator == "rk4":
-        limit = check_rk4_step(loaded.system(), spec.dt)  # passed in load_case: this gives the limit
-        msg += f"; RK4 step {spec.dt:g} s, stability limit {limit:.3g} s"
+    msg = f"{case}: valid ({plural(len(spec.variants), 'variant')} × {plural(len(spec.speeds_kmh), 'speed')}"
+    if spec.integrator in ("rk4", "modal"):
+        # passed in load_case: this gives the limit
+        check = check_rk4_step if spec.integrator == "rk4" else check_modal_step
+        limit = check(loaded.system(), spec.dt)
+        msg += f"; {spec.integrator} step {spec.dt:g} s, stability limit {limit:.3g} s"
     click.echo(msg + ")")
+    click.echo(f"{loaded.name}: {loaded.size()}")
 
 
 @main.command()
@@ -213,7 +229,8 @@ def validate(case: str) -> None:
     multiple=True,
     metavar="NAME",
     help="A preset from `pavedyn presets` (NAME or SECTION.NAME; repeatable). "
-    "Default: the paper's case (tatra815-assumed, paper).",
+    "Default: what `pavedyn run paper` runs (vehicle.tatra815-identified, slab.paper, "
+    "foundation.paper, study.paper).",
 )
 @click.option("--overwrite", is_flag=True, help="Replace FILE if it exists.")
 def init(file: Path, preset_names: tuple[str, ...], overwrite: bool) -> None:
@@ -280,7 +297,10 @@ def _parse_modes(value: str) -> tuple[tuple[int, int], ...]:
     help="Tyre pressure [Pa] setting the contact patch (area G/p) of the static stress.",
 )
 @click.option("--out", type=click.Path(path_type=Path), default=None, help="Write convergence.csv here.")
-def convergence(case: str, modes: str, tolerance: float, tyre_pressure: float, out: Path | None) -> None:
+@click.option("--overwrite", is_flag=True, help="Replace an existing convergence.csv in --out.")
+def convergence(
+    case: str, modes: str, tolerance: float, tyre_pressure: float, out: Path | None, overwrite: bool
+) -> None:
     """How w_max and the slab stress of CASE change with the number of slab modes.
 
     Runs the study for each basis size with the modal integrator (w_max: the largest over speeds and
@@ -298,6 +318,8 @@ def convergence(case: str, modes: str, tolerance: float, tyre_pressure: float, o
     loaded = load_case(case)
     if out is not None and out.exists() and not out.is_dir():
         raise InputError(f"--out {str(out)!r} exists and is not a directory")
+    if out is not None and (out / "convergence.csv").exists() and not overwrite:
+        raise InputError(f"--out {str(out)!r} already holds convergence.csv; pass --overwrite to replace it")
     result = run_convergence(loaded, sizes, tolerance, tyre_pressure)
     table = Table(title=f"{case}: convergence with the slab modes (reference {sizes[-1][0]}x{sizes[-1][1]})")
     passages = "sigma_max_MPa" in result.table
@@ -322,7 +344,10 @@ def convergence(case: str, modes: str, tolerance: float, tyre_pressure: float, o
         click.echo(f"modes needed for {tolerance:.1%}: {result.needed[0]}x{result.needed[1]}")
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-        result.table.to_csv(out / "convergence.csv", index=False, float_format="%.8g")
+        # Written beside and renamed, so that an interrupted write leaves no half file.
+        partial = out / ".convergence.csv.partial"
+        result.table.to_csv(partial, index=False, float_format="%.8g")
+        partial.replace(out / "convergence.csv")
 
 
 if __name__ == "__main__":  # pragma: no cover

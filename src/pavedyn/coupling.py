@@ -17,6 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from pavedyn.slab.basis import SineBasis
 from pavedyn.slab.protocol import ModalBasis
+from pavedyn.text import plural
 from pavedyn.vehicles.model import AssembledVehicle
 
 
@@ -230,8 +231,8 @@ class CoupledSystem:
             r = np.asarray(r0, dtype=float)
             if r.shape != (self.n_dof,):
                 raise ValueError(
-                    f"initial state r0 has {r.size} entries, the vehicle "
-                    f"{self.vehicle.model.name!r} has {self.n_dof} dofs"
+                    f"initial state r0 has {plural(r.size, 'entry')}, the vehicle "
+                    f"{self.vehicle.model.name!r} has {plural(self.n_dof, 'dof')}"
                 )
             y[: self.n_dof] = r
         return y

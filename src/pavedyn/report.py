@@ -12,9 +12,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from pavedyn.text import plural
+
 if TYPE_CHECKING:
     import pandas as pd
 
+    from pavedyn.coupling import CoupledSystem
     from pavedyn.io.case import Case
 
 SUMMARY_COLUMNS_FIRST = ("variant", "speed_kmh", "w_max_mm")
@@ -145,6 +148,17 @@ def build_report(
     return "\n".join(parts) + "\n"
 
 
+def _dofs_text(system: CoupledSystem) -> str:
+    """The vehicle's dofs as the paper counts them: the mass dofs and one massless dof per tyre
+    contact point (the Tatra 815: 5 + 3 = the paper's 8 DOF, its section 2)."""
+    n, names = system.n_dof, system.vehicle.model.dofs
+    if n == 0:
+        return "no dofs: constant forces"
+    contacts = int((system.vehicle.tyre_of_axle >= 0).sum())
+    mass = f"{plural(n, 'mass dof')} ({', '.join(d.name for d in names)})"
+    return f"{plural(n + contacts, 'dof')}: {mass} and {plural(contacts, 'massless contact dof')}"
+
+
 def case_overview(case: Case) -> list[tuple[str, Any]]:
     """(label, value) pairs describing a case, for the report."""
     m = case.model
@@ -155,7 +169,7 @@ def case_overview(case: Case) -> list[tuple[str, Any]]:
         ("case", case.name),
         (
             "vehicle",
-            f"{m.vehicle.model} ({system.n_dof} dofs, axles {', '.join(map(str, system.vehicle.axle_ids))})",
+            f"{m.vehicle.model} ({_dofs_text(system)}, axles {', '.join(map(str, system.vehicle.axle_ids))})",
         ),
         ("slab", f"{m.slab.lx:g} × {m.slab.ly:g} × {m.slab.h:g} m, E = {m.slab.E:.4g} Pa, ν = {m.slab.nu:g}"),
         ("slab modes", f"{m.slab.modes[0]} × {m.slab.modes[1]}"),

@@ -56,13 +56,18 @@ def summarise(raw: RawPassage, G: NDArray[np.float64], axle_ids: Sequence[int]) 
     return out
 
 
+def n_output_samples(duration: float, output_dt: float) -> int:
+    """Points of the output grid k·``output_dt`` [s] within a passage of ``duration`` [s], both ends in."""
+    return int(np.floor(duration / output_dt + 1e-9)) + 1
+
+
 def resample(
     raw: RawPassage, output_dt: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Time histories on the output grid t_k = k·``output_dt`` [s], 0 ≤ t_k ≤ the passage's end,
     by linear interpolation between integration steps: (t, w_mid, P, r). Extremes are never taken
     from these (they come from every step, :func:`summarise`)."""
-    n = int(np.floor(raw.t[-1] / output_dt + 1e-9)) + 1
+    n = n_output_samples(float(raw.t[-1]), output_dt)
     t = np.arange(n, dtype=np.float64) * output_dt
 
     def on_grid(y: NDArray[np.float64]) -> NDArray[np.float64]:

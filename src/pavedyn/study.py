@@ -28,6 +28,7 @@ from pavedyn.integrators import (
 from pavedyn.quasistatic import quasi_static_passage, static_modal_response
 from pavedyn.results import PassageResult, StudyResult
 from pavedyn.stresses import StressModel, StressOptions, passage_stresses, stress_model
+from pavedyn.text import plural
 
 KMH = 1.0 / 3.6
 """One km/h in m/s."""
@@ -229,7 +230,7 @@ def run_study(
     for v in spec.variants:
         if v.r0 is not None and len(v.r0) != system.n_dof:
             raise InputError(
-                f"study.variants[{v.name!r}].r0 has {len(v.r0)} entries, vehicle "
+                f"study.variants[{v.name!r}].r0 has {plural(len(v.r0), 'entry')}, vehicle "
                 f"{system.vehicle.model.name!r} has {system.n_dof}"
             )
     if spec.integrator == "rk4":

@@ -44,6 +44,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from pavedyn.errors import InputError
+from pavedyn.text import plural
 
 Positive = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
@@ -187,7 +188,7 @@ class TargetsError(InputError):
         self.source = source
         self.problems = problems
         lines = "\n".join(f"  - {p}" for p in problems)
-        super().__init__(f"{source}: {len(problems)} problem(s) in the targets file:\n{lines}")
+        super().__init__(f"{source}: {plural(len(problems), 'problem')} in the targets file:\n{lines}")
 
 
 def parse_targets(text: str, source: str = "<targets>") -> TargetsFile:

@@ -203,7 +203,7 @@ def tabulated_slab_arrays(
     om2 = np.asarray(omega2, dtype=np.float64).reshape(-1)
     mass = np.broadcast_to(np.asarray(modal_mass, dtype=np.float64).reshape(-1), (M,))
     if om2.shape != (M,):
-        raise ValueError(f"omega2 must have n_modes = {M} entries, got {om2.size}")
+        raise ValueError(f"omega2 must have one entry per mode, n_modes = {M}, got {om2.size}")
     if not (lx > 0.0 and np.all(mass > 0.0)):
         raise ValueError("lx and every modal mass must be positive")
     return (

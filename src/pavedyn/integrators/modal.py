@@ -20,7 +20,8 @@ check_modal_step`).
 Cost per step: one pass over the M×N modes (update, the y-contractions needed at the next step,
 the mid-slab deflection) and O(M·n_axles) per iteration: each mode shape is X_m(x)·Y_n(y), so the
 contact deflections are Σ_m X_m(x_j)·(Σ_n Y_n·q_mn), and the load enters a mode as Y_n·Σ_j P_j·X_m(x_j).
-All axles must share one wheel path (as :class:`pavedyn.coupling.CoupledSystem` has).
+All axles must share the same y-factors (as :class:`pavedyn.coupling.CoupledSystem` gives them: one
+wheel path, or several with each axle's load split equally between them and the y-factors averaged).
 """
 
 from __future__ import annotations

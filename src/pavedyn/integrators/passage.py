@@ -249,7 +249,7 @@ def modal_coefficients(
     """Per-segment coefficients of :func:`pavedyn.integrators.modal.passage_modal`."""
     _, Yc, omega2, inv_mass, damp = system.slab_arrays[:5]
     if not np.all(Yc == Yc[0]):
-        raise ValueError("the modal integrator needs every axle on one wheel path y_track")
+        raise ValueError("the modal integrator needs every axle on the same wheel paths y_track")
     h = np.diff(sched.breaks) / steps
     parts = [modal.segment_coefficients(omega2, damp, inv_mass, Yc[0], float(hs)) for hs in h]
     coefs = np.ascontiguousarray(np.stack([p[0] for p in parts]))

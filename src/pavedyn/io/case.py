@@ -36,6 +36,7 @@ from pavedyn.slab.loads import contact_patch
 from pavedyn.slab.static import MAX_STATIC_FUNCTIONS
 from pavedyn.stresses import StressOptions
 from pavedyn.study import KMH, StudySpec, Variant, speeds_range
+from pavedyn.text import plural
 from pavedyn.vehicles import (
     QuarterCarParams,
     Tatra815Params,
@@ -74,6 +75,33 @@ def _finite(description: str) -> Any:
     return Field(allow_inf_nan=False, description=description)
 
 
+@dataclass(frozen=True)
+class Plausible:
+    """The values a physical quantity takes in practice, declared next to its key (as an ``Annotated``
+    entry, which pydantic keeps in the field's metadata and does not validate): a value outside
+    [low, high] earns a ``note:`` from ``validate`` and ``run`` (exit code unchanged; a unit typed
+    wrongly, MPa for Pa or mm for m, lands 10³–10⁶ away). The bounds are an order of magnitude or so
+    beyond typical values, so a real but unusual case is not flagged; docs/case-files.md lists them."""
+
+    low: float
+    high: float
+    unit: str
+    source: str
+
+
+_SRC_VEHICLE = (
+    "heavy road vehicles: the paper's Tatra 815; Cebon, Handbook of Vehicle–Road Interaction (1999)"
+)
+_SRC_TYRE = (
+    "a lorry tyre is ~1 MN/m per tyre, 0.6–0.9 MPa (Cebon 1999); the paper's lorry: 1.5–1.8 MN/m per axle"
+)
+_PLAUSIBLE_BODY_MASS = Plausible(500.0, 1e5, "kg", _SRC_VEHICLE + " (m1 = 11 475 kg)")
+_PLAUSIBLE_AXLE_MASS = Plausible(20.0, 1e4, "kg", _SRC_VEHICLE + " (m2 = 455 kg, m3 = 1070 kg)")
+_PLAUSIBLE_SUSPENSION = Plausible(1e4, 1e7, "N/m", _SRC_VEHICLE + " (k1 = 200 kN/m, k2 = 800 kN/m assumed)")
+_PLAUSIBLE_TYRE = Plausible(1e5, 1e8, "N/m", _SRC_TYRE)
+_PLAUSIBLE_GEOMETRY = Plausible(0.1, 20.0, "m", "vehicle dimensions: the paper's a = 3.3 m, c = 0.73 m")
+
+
 class _Section(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
 
@@ -83,19 +111,28 @@ class _Section(BaseModel):
 
 
 class Tatra815Section(_Section):
-    """``model = "tatra815"``: the paper's plane Tatra 815 (5 dofs r1..r5, axles 3, 4, 5; MODEL.md §1)."""
+    """``model = "tatra815"``: the paper's plane Tatra 815, its 8 DOF being 5 mass dofs r1..r5 and 3
+    massless tyre contact points (axles 3, 4, 5; MODEL.md §1)."""
 
     model: Literal["tatra815"] = Field(description="vehicle model")
-    m1: Annotated[float, _pos("sprung body mass m1 [kg]")]
-    m2: Annotated[float, _pos("front axle mass m2 [kg]")]
-    m3: Annotated[float, _pos("rear tandem bogie mass m3 [kg]")]
-    Iy1: Annotated[float, _pos("pitch moment of inertia of the body Iy1 [kg·m²]")]
-    Iy3: Annotated[float, _pos("pitch moment of inertia of the bogie Iy3 [kg·m²]")]
-    k1: Annotated[float, _pos("front suspension stiffness k1 [N/m]")]
-    k2: Annotated[float, _pos("rear suspension stiffness k2 [N/m]")]
-    k3: Annotated[float, _pos("front tyre stiffness k3 [N/m]")]
-    k4: Annotated[float, _pos("tyre stiffness of axle 4 k4 [N/m]")]
-    k5: Annotated[float, _pos("tyre stiffness of axle 5 k5 [N/m]")]
+    m1: Annotated[float, _pos("sprung body mass m1 [kg]"), _PLAUSIBLE_BODY_MASS]
+    m2: Annotated[float, _pos("front axle mass m2 [kg]"), _PLAUSIBLE_AXLE_MASS]
+    m3: Annotated[float, _pos("rear tandem bogie mass m3 [kg]"), _PLAUSIBLE_AXLE_MASS]
+    Iy1: Annotated[
+        float,
+        _pos("pitch moment of inertia of the body Iy1 [kg·m²]"),
+        Plausible(100.0, 1e6, "kg·m²", _SRC_VEHICLE + " (Iy1 = 31 149 kg·m²)"),
+    ]
+    Iy3: Annotated[
+        float,
+        _pos("pitch moment of inertia of the bogie Iy3 [kg·m²]"),
+        Plausible(10.0, 1e5, "kg·m²", _SRC_VEHICLE + " (Iy3 = 466 kg·m²)"),
+    ]
+    k1: Annotated[float, _pos("front suspension stiffness k1 [N/m]"), _PLAUSIBLE_SUSPENSION]
+    k2: Annotated[float, _pos("rear suspension stiffness k2 [N/m]"), _PLAUSIBLE_SUSPENSION]
+    k3: Annotated[float, _pos("front tyre stiffness k3 [N/m]"), _PLAUSIBLE_TYRE]
+    k4: Annotated[float, _pos("tyre stiffness of axle 4 k4 [N/m]"), _PLAUSIBLE_TYRE]
+    k5: Annotated[float, _pos("tyre stiffness of axle 5 k5 [N/m]"), _PLAUSIBLE_TYRE]
     b1: Annotated[float, _nonneg("front suspension damping b1 [N·s/m]")]
     b2: Annotated[float, _nonneg("rear suspension damping b2 [N·s/m]")]
     b3: Annotated[float, _nonneg("front tyre damping b3 [N·s/m]")]
@@ -103,9 +140,9 @@ class Tatra815Section(_Section):
     b5: Annotated[float, _nonneg("tyre damping of axle 5 b5 [N·s/m]")]
     f2: Annotated[float, _nonneg("friction force of the rear suspension f2 [N]")]
     dc: Annotated[float, _pos("regularisation velocity of the friction ḋc [m/s]")]
-    a: Annotated[float, _pos("centre of gravity of the body to the front axle a [m]")]
-    b: Annotated[float, _pos("centre of gravity of the body to the bogie pivot b [m]")]
-    c: Annotated[float, _pos("half the tandem spacing c [m]")]
+    a: Annotated[float, _pos("centre of gravity of the body to the front axle a [m]"), _PLAUSIBLE_GEOMETRY]
+    b: Annotated[float, _pos("centre of gravity of the body to the bogie pivot b [m]"), _PLAUSIBLE_GEOMETRY]
+    c: Annotated[float, _pos("half the tandem spacing c [m]"), _PLAUSIBLE_GEOMETRY]
     friction_law: Literal["clip", "tanh"] = Field(
         default="clip", description='friction law: "clip" (the paper\'s, default) or "tanh" (smooth)'
     )
@@ -121,11 +158,11 @@ class QuarterCarSection(_Section):
     """``model = "quarter_car"``: sprung and unsprung mass, suspension and tyre (2 dofs, axle 1)."""
 
     model: Literal["quarter_car"] = Field(description="vehicle model")
-    ms: Annotated[float, _pos("sprung mass [kg]")]
-    mu_s: Annotated[float, _pos("unsprung mass [kg]")]
-    ks: Annotated[float, _pos("suspension stiffness [N/m]")]
+    ms: Annotated[float, _pos("sprung mass [kg]"), _PLAUSIBLE_BODY_MASS]
+    mu_s: Annotated[float, _pos("unsprung mass [kg]"), _PLAUSIBLE_AXLE_MASS]
+    ks: Annotated[float, _pos("suspension stiffness [N/m]"), _PLAUSIBLE_SUSPENSION]
     cs: Annotated[float, _nonneg("suspension damping [N·s/m]")]
-    kt: Annotated[float, _pos("tyre stiffness [N/m]")]
+    kt: Annotated[float, _pos("tyre stiffness [N/m]"), _PLAUSIBLE_TYRE]
     ct: Annotated[float, _nonneg("tyre damping [N·s/m]")]
 
     dof_names: ClassVar[tuple[str, ...]] = ("z_sprung", "z_unsprung")
@@ -141,10 +178,17 @@ class MovingForceSection(_Section):
     forces_N: Annotated[
         list[Annotated[float, Field(allow_inf_nan=False)]],
         Field(min_length=1, description="forces on the road, downwards positive [N]"),
+        Plausible(
+            1e3,
+            1e6,
+            "N",
+            "axle loads of road vehicles: at most 115 kN per driving axle in the EU (Directive 96/53/EC)",
+        ),
     ]
     offsets_m: Annotated[
         list[Annotated[float, Field(ge=0.0, allow_inf_nan=False)]],
         Field(min_length=1, description="distance of each force behind the first [m]; the first is 0"),
+        Plausible(0.0, 50.0, "m", "road vehicles are at most 25.25 m long in the EU (Directive 96/53/EC)"),
     ]
 
     dof_names: ClassVar[tuple[str, ...]] = ()
@@ -181,15 +225,40 @@ VehicleSection = Annotated[
 class SlabSection(_Section):
     """``[slab]``: Kirchhoff plate, simply supported sine basis of ``modes = [M, N]`` terms (MODEL.md §2)."""
 
-    lx: Annotated[float, _pos("slab length along the road lx [m]")]
-    ly: Annotated[float, _pos("slab width ly [m]")]
-    h: Annotated[float, _pos("slab thickness h [m]")]
-    E: Annotated[float, _pos("Young's modulus of the concrete E [Pa]")]
+    lx: Annotated[
+        float,
+        _pos("slab length along the road lx [m]"),
+        Plausible(1.0, 30.0, "m", "slabs of jointed pavements are 3.5–6 m long (the paper: 6 m)"),
+    ]
+    ly: Annotated[
+        float,
+        _pos("slab width ly [m]"),
+        Plausible(1.0, 20.0, "m", "a slab is one or two lanes wide, 3–4.5 m each (the paper: 3.75 m)"),
+    ]
+    h: Annotated[
+        float,
+        _pos("slab thickness h [m]"),
+        Plausible(0.05, 1.0, "m", "concrete pavement slabs are 0.15–0.40 m thick (the paper: 0.24 m)"),
+    ]
+    E: Annotated[
+        float,
+        _pos("Young's modulus of the concrete E [Pa]"),
+        Plausible(5e9, 1e11, "Pa", "EN 1992-1-1, Table 3.1: Ecm = 27–44 GPa (the paper: 37.5 GPa)"),
+    ]
     nu: Annotated[
         float,
         Field(gt=-1.0, lt=0.5, allow_inf_nan=False, description="Poisson's ratio ν [-], −1 < ν < 0.5"),
     ]
-    rho: Annotated[float, _pos("density of the concrete ρ [kg/m³]")]
+    rho: Annotated[
+        float,
+        _pos("density of the concrete ρ [kg/m³]"),
+        Plausible(
+            1000.0,
+            3500.0,
+            "kg/m³",
+            "EN 1991-1-1, Table A.1: normal-weight concrete 2400 kg/m³ (the paper: 2500)",
+        ),
+    ]
     omega_b: Annotated[float, _nonneg("circular frequency of damping ω_b [rad/s]")]
     modes: Annotated[
         list[Annotated[int, Field(ge=1)]],
@@ -224,7 +293,16 @@ class SlabSection(_Section):
 class FoundationSection(_Section):
     """``[foundation]``: Winkler foundation."""
 
-    K: Annotated[float, _pos("Winkler modulus of the foundation K [N/m³]")]
+    K: Annotated[
+        float,
+        _pos("Winkler modulus of the foundation K [N/m³]"),
+        Plausible(
+            5e6,
+            1e9,
+            "N/m³",
+            "moduli of subgrade reaction are 13–400 MN/m³ (50–1500 pci; the paper: 171.8 MN/m³)",
+        ),
+    ]
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -234,8 +312,8 @@ class FoundationSection(_Section):
 class SpeedRange(_Section):
     """``speeds_kmh = {start, stop, step}``: from start to stop inclusive [km/h]."""
 
-    start: Annotated[float, _pos("first speed [km/h]")]
-    stop: Annotated[float, _pos("last speed [km/h], ≥ start")]
+    start: Annotated[float, _pos("first speed [km/h]"), _PLAUSIBLE_SPEED]
+    stop: Annotated[float, _pos("last speed [km/h], ≥ start"), _PLAUSIBLE_SPEED]
     step: Annotated[float, _pos("speed step [km/h]")]
 
 
@@ -246,6 +324,8 @@ def _speeds_tag(v: Any) -> str | None:
         return "range"
     return None
 
+
+_PLAUSIBLE_SPEED = Plausible(1.0, 250.0, "km/h", "road vehicles: the paper's study is 5–130 km/h")
 
 SpeedsKmh = Annotated[
     Annotated[
@@ -275,7 +355,9 @@ class VariantSection(_Section):
 class StudySection(_Section):
     """``[study]``: what to run."""
 
-    speeds_kmh: Annotated[SpeedsKmh, Field(description="speeds [km/h]: a list or {start, stop, step}")]
+    speeds_kmh: Annotated[
+        SpeedsKmh, Field(description="speeds [km/h]: a list or {start, stop, step}"), _PLAUSIBLE_SPEED
+    ]
     dt: Annotated[float, _pos("time step [s]: the RK4 step, or the observation grid of scipy")]
     integrator: Literal["rk4", "scipy", "modal"] = Field(
         default="rk4",
@@ -327,6 +409,7 @@ class OutputSection(_Section):
             description='tyre contact pressure [Pa] for the stresses (and [slab] contact = "patch"): '
             "each wheel's load acts on a square patch of area G/tyre_pressure, G its static load",
         ),
+        Plausible(1e5, 2e6, "Pa", _SRC_TYRE),
     ] = 0.8e6
     contact_patch: Annotated[
         list[Annotated[float, Field(gt=0.0, allow_inf_nan=False)]] | None,
@@ -336,6 +419,7 @@ class OutputSection(_Section):
             description="sides [a, b] [m] of the tyre contact rectangle (a along x) for the stresses "
             '(and [slab] contact = "patch"), instead of the square of area G/tyre_pressure',
         ),
+        Plausible(0.05, 1.0, "m", "a lorry tyre's contact patch is 0.15–0.35 m a side (Cebon 1999)"),
     ] = None
     static_functions: Annotated[
         list[Annotated[int, Field(ge=1)]] | None,
@@ -361,6 +445,14 @@ class OutputSection(_Section):
 
 
 class CaseModel(_Section):
+    name: Annotated[
+        str | None,
+        Field(
+            min_length=1,
+            description="name of the case: the default output directory runs/<name>, the report's title; "
+            "omitted: the file's name without .toml",
+        ),
+    ] = None
     vehicle: VehicleSection
     slab: SlabSection
     foundation: FoundationSection
@@ -371,12 +463,14 @@ class CaseModel(_Section):
 class CaseError(InputError):
     """Every problem of a case, each with its key path and value."""
 
-    def __init__(self, source: str, problems: list[str]) -> None:
+    def __init__(self, source: str, problems: list[str], notes: list[str] | None = None) -> None:
         self.source = source
         self.problems = problems
+        self.notes = list(notes or [])
         lines = "\n".join(f"  - {p}" for p in problems)
-        n = len(problems)
-        super().__init__(f"{source}: {n} problem{'s' if n != 1 else ''} in the case:\n{lines}")
+        # A value far from its plausible range often explains a problem (h in mm: a stability limit).
+        lines += "".join(f"\n  note: {n}" for n in self.notes)
+        super().__init__(f"{source}: {plural(len(problems), 'problem')} in the case:\n{lines}")
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -496,9 +590,10 @@ class Case:
         )
 
     def notes(self) -> list[str]:
-        """Advice on a valid case: choices that run but that the results do not support well."""
+        """Advice on a valid case: values far outside what their quantity takes (:class:`Plausible`),
+        and choices that run but that the results do not support well."""
         s, out = self.model.slab, self.model.output
-        notes = []
+        notes = plausibility_notes(self.resolved)
         if s.edges == "free" and s.contact == "point" and (out.stresses or out.probes):
             notes.append(
                 'slab.contact = "point" with slab.edges = "free": each wheel load appears at once as it '
@@ -507,6 +602,32 @@ class Case:
                 "free edges)"
             )
         return notes
+
+    def reproduces_paper(self) -> bool:
+        """Whether the vehicle, slab, foundation and study are those of the bundled case ``paper``
+        (by value, whatever the case is called), so that the paper's reported extremes apply."""
+        paper = _paper_model()
+        return all(getattr(self.model, s) == getattr(paper, s) for s in REQUIRED_SECTIONS)
+
+    def size(self) -> StudySize:
+        """How large the study is: passages, integration steps, stored samples (:class:`StudySize`)."""
+        from pavedyn.results import n_output_samples
+
+        system, spec = self.system(), self.study()
+        steps = samples = 0
+        for speed in spec.speeds_kmh:
+            sched = system.schedule(speed * KMH)
+            steps += int(sched.steps(spec.dt).sum())
+            samples += n_output_samples(sched.duration, spec.output_dt)
+        n_var = len(spec.variants)
+        return StudySize(
+            passages=n_var * len(spec.speeds_kmh),
+            steps=n_var * steps,
+            samples=n_var * samples,
+            values_per_sample=2 + len(system.vehicle.offsets) + system.n_dof,
+            integrator=spec.integrator,
+            histories=self.model.output.histories,
+        )
 
     def with_values(self, values: dict[str, Any]) -> Case:
         """A new case with some values replaced, by dotted key path (``{"study.dt": 5e-5}``,
@@ -545,6 +666,143 @@ class Case:
                 "output_dt_s": spec.output_dt,
             },
         )
+
+
+@dataclass(frozen=True)
+class StudySize:
+    """The size of a study before it runs (:meth:`Case.size`).
+
+    Attributes:
+        passages: variants × speeds.
+        steps: integration steps of all passages (for ``scipy``: points of its observation grid).
+        samples: stored time-history samples of all passages (the output grid k·output_dt).
+        values_per_sample: numbers stored per sample in histories.nc: x_front, w_mid, one contact
+            force per axle, one coordinate per vehicle dof.
+        integrator: the study's integrator.
+        histories: whether histories.nc is written (``[output] histories``).
+    """
+
+    passages: int
+    steps: int
+    samples: int
+    values_per_sample: int
+    integrator: str
+    histories: bool
+
+    @property
+    def histories_bytes(self) -> int:
+        """Size [bytes] of the histories' data as float32 before compression (histories.nc pads
+        shorter passages with NaN, which compression removes, and compresses the rest further)."""
+        return 4 * self.samples * self.values_per_sample
+
+    def describe(self) -> str:
+        """One line for ``validate`` and ``run``."""
+        what = "RK4 steps" if self.integrator == "rk4" else f"{self.integrator} steps"
+        if self.integrator == "scipy":
+            what = "grid points (scipy)"
+        text = f"{plural(self.passages, 'passage')}, {self.steps:,} {what}; "
+        if not self.histories:
+            return text + "histories.nc not written ([output] histories = false)"
+        return text + (
+            f"histories.nc ≈ {_megabytes(self.histories_bytes)} before compression "
+            f"({self.samples:,} samples × {self.values_per_sample} values, float32)"
+        )
+
+    def __str__(self) -> str:
+        return self.describe()
+
+
+def _megabytes(n: int) -> str:
+    return f"{n / 1e6:.3g} MB" if n >= 1e5 else f"{n / 1e3:.3g} kB"
+
+
+@cache
+def _paper_model() -> CaseModel:
+    return parse_case(bundled_cases()["paper"], source="paper").model
+
+
+# ---------------------------------------------------------------------------------------------------
+# Plausible values
+
+
+_PLAUSIBLE_SECTIONS: tuple[tuple[str, str], ...] = (
+    ("vehicle", ""),
+    ("slab", ""),
+    ("foundation", ""),
+    ("study", ""),
+    ("study", "speeds_kmh"),
+    ("output", ""),
+)
+
+
+def plausible_range(cls: type[_Section], key: str) -> Plausible | None:
+    """The plausible range declared with a key (None for a key without one)."""
+    return next((m for m in cls.model_fields[key].metadata if isinstance(m, Plausible)), None)
+
+
+def plausible_ranges() -> dict[str, Plausible]:
+    """Every declared plausible range, by key path (``vehicle.m1``, ``study.speeds_kmh.start``)."""
+    classes: list[tuple[str, type[_Section]]] = [("vehicle", c) for c in VEHICLE_MODELS.values()]
+    classes += [
+        ("slab", SlabSection),
+        ("foundation", FoundationSection),
+        ("study", StudySection),
+        ("study.speeds_kmh", SpeedRange),
+        ("output", OutputSection),
+    ]
+    out: dict[str, Plausible] = {}
+    for prefix, cls in classes:
+        for key in cls.model_fields:
+            p = plausible_range(cls, key)
+            if p is not None:
+                out[f"{prefix}.{key}"] = p
+    return out
+
+
+_FACTORS = {1e3: "10³", 1e6: "10⁶", 1e9: "10⁹", 1e-3: "10⁻³", 1e-6: "10⁻⁶", 1e-9: "10⁻⁹"}
+
+
+def _plausibility_note(path: str, value: float, p: Plausible) -> str | None:
+    v = abs(value)
+    if v == 0.0 or p.low <= v <= p.high:
+        return None
+    side = "below" if v < p.low else "above"
+    note = (
+        f"{path} = {value:g} {p.unit} is far {side} the {p.low:g}–{p.high:g} {p.unit} this quantity takes "
+        f"({p.source})"
+    )
+    fits = [name for f, name in _FACTORS.items() if p.low <= v * f <= p.high]
+    if fits:
+        note += f"; ×{fits[0]} would lie in it: a value in another unit? Keys are in SI units"
+    return note
+
+
+def plausibility_notes(data: dict[str, Any]) -> list[str]:
+    """A note for every readable value outside its :class:`Plausible` range (raw values, so that the
+    notes can accompany the problems of a case that does not validate)."""
+    notes: list[str] = []
+    for section, sub in _PLAUSIBLE_SECTIONS:
+        table = _table(data, section)
+        cls = _section_class(section, table)
+        if sub:
+            table, cls = _table(table, sub), SpeedRange
+        if cls is None:
+            continue
+        prefix = f"{section}.{sub}" if sub else section
+        for key in cls.model_fields:
+            p = plausible_range(cls, key)
+            raw = table.get(key)
+            if p is None or raw is None:
+                continue
+            items = [(f"{prefix}.{key}[{i}]", x) for i, x in enumerate(raw)] if isinstance(raw, list) else []
+            if not isinstance(raw, list):
+                items = [(f"{prefix}.{key}", raw)]
+            for path, x in items:
+                value = _real({"v": x}, "v")
+                note = None if value is None else _plausibility_note(path, value, p)
+                if note:
+                    notes.append(note)
+    return notes
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -623,9 +881,9 @@ def _message(e: Any) -> str:
     if kind == "literal_error":
         return f"must be one of {ctx.get('expected', '')}"
     if kind == "too_short":
-        return f"needs at least {ctx.get('min_length')} entries"
+        return f"needs at least {plural(int(ctx.get('min_length', 0)), 'entry')}"
     if kind == "too_long":
-        return f"takes at most {ctx.get('max_length')} entries"
+        return f"takes at most {plural(int(ctx.get('max_length', 0)), 'entry')}"
     return str(e["msg"])
 
 
@@ -651,7 +909,7 @@ def _format_errors(err: ValidationError, data: dict[str, Any], skip_missing: set
         if e["type"] == "extra_forbidden":
             cls = _container_class(loc, data)
             if len(loc) == 1:
-                valid: list[str] = list(SECTIONS)
+                valid: list[str] = [*SECTIONS, "name"]
             elif cls is not None:
                 valid = [*cls.model_fields, *(["preset"] if len(loc) == 2 else [])]
             else:
@@ -788,7 +1046,7 @@ def _cross_checks(data: dict[str, Any]) -> list[str]:
         forces, offsets = vehicle.get("forces_N"), vehicle.get("offsets_m")
         if isinstance(forces, list) and isinstance(offsets, list) and len(forces) != len(offsets):
             problems.append(
-                f"vehicle.offsets_m = {offsets!r}: {len(offsets)} offsets, but forces_N has "
+                f"vehicle.offsets_m = {offsets!r}: {plural(len(offsets), 'offset')}, but forces_N has "
                 f"{len(forces)}; give one offset per force"
             )
         if isinstance(offsets, list) and offsets and _real({"o": offsets[0]}, "o") not in (None, 0.0):
@@ -832,9 +1090,8 @@ def _cross_checks(data: dict[str, Any]) -> list[str]:
             if cls is not None and isinstance(r0, list) and len(r0) != len(cls.dof_names):
                 dofs = ", ".join(cls.dof_names) or "none"
                 problems.append(
-                    f"study.variants[{i}].r0 = {r0!r}: {len(r0)} "
-                    f"{'entry' if len(r0) == 1 else 'entries'}, the vehicle {model!r} has "
-                    f"{len(cls.dof_names)} dofs ({dofs})"
+                    f"study.variants[{i}].r0 = {r0!r}: {plural(len(r0), 'entry')}, the vehicle {model!r} "
+                    f"has {plural(len(cls.dof_names), 'dof')} ({dofs})"
                 )
     modes = slab.get("modes")
     if isinstance(modes, list) and len(modes) == 2 and all(_real({"m": m}, "m") for m in modes):
@@ -902,12 +1159,16 @@ def case_from_dict(data: dict[str, Any], source: str = "<case>") -> Case:
     problems.extend(_cross_checks(data))
     problems.sort(key=_section_order)
     name = Path(source).stem if source.endswith(".toml") else source
+    if model is not None and model.name is not None:
+        name = model.name
     if model is not None and not problems:
-        case = Case(name=name, resolved=data, model=model)
+        # The name goes into the resolved case, so that rerunning case.resolved.toml keeps it.
+        resolved = {"name": name, **{k: v for k, v in data.items() if k != "name"}}
+        case = Case(name=name, resolved=resolved, model=model)
         problems.extend(_physics_checks(case))
         if not problems:
             return case
-    raise CaseError(source, problems)
+    raise CaseError(source, problems, plausibility_notes(data))
 
 
 def _section_order(problem: str) -> int:
@@ -932,8 +1193,10 @@ def load_case(name_or_path: str | Path) -> Case:
     if key in cases and not path.is_file():
         return parse_case(cases[key], source=key)
     if not path.is_file():
+        near = _nearest(path.stem if path.suffix == ".toml" else key, list(cases))
         raise CaseError(
-            key, [f"no such case file, and not a bundled case (bundled: {', '.join(sorted(cases))})"]
+            key,
+            [f"no such case file, and not a bundled case{near} (bundled: {', '.join(sorted(cases))})"],
         )
     try:
         text = path.read_text(encoding="utf-8")

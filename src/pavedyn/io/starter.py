@@ -23,11 +23,13 @@ from pavedyn.io.case import (
 )
 
 DEFAULT_PRESETS = {
-    "vehicle": "tatra815-assumed",
+    "vehicle": "tatra815-identified",
     "slab": "paper",
     "foundation": "paper",
     "study": "paper",
 }
+"""The presets of ``pavedyn init`` without ``--preset``: those of the bundled case ``paper``, so that the
+starter runs what ``pavedyn run paper`` runs (tests/test_inputs_starter.py)."""
 STUDY_FOR_OTHER_VEHICLES = "rest"
 """The study preset of a starter whose vehicle is not the Tatra 815 (the paper's variants set its r1..r5)."""
 
@@ -77,6 +79,19 @@ def choose_presets(names: list[str]) -> dict[str, Preset]:
     return chosen
 
 
+EXAMPLES: dict[str, Any] = {
+    "contact_patch": [0.2, 0.25],
+    "passage_speeds_kmh": [60.0],
+    "static_functions": [96, 60],
+}
+"""Example values of the keys whose default is "omitted" (None), so that the starter lists them too."""
+
+
+def default_presets_text() -> str:
+    """The default presets of the starter, for the help of ``pavedyn init``."""
+    return ", ".join(f"{s}.{n}" for s, n in DEFAULT_PRESETS.items())
+
+
 def _comment(text: str) -> str:
     return text.replace("\n", " ")
 
@@ -96,7 +111,9 @@ def _key_lines(cls: type[_Section], preset: Preset | None, skip: tuple[str, ...]
         else:
             continue
         if value is None:
-            continue
+            if key not in EXAMPLES:
+                continue
+            value, origin = EXAMPLES[key], "example; omitted by default"
         if isinstance(value, list) and value and all(isinstance(x, dict) for x in value):
             lines.append(f"# {key} ({origin}): {field.description}")
             for x in value:
@@ -145,10 +162,6 @@ def starter_case(preset_names: list[str] | None = None, command: str = "pavedyn 
     out.append("# What a run writes besides summary.csv, case.resolved.toml and run.json (all optional):")
     out.append("[output]")
     out += _key_lines(OutputSection, None)
-    speeds_doc = OutputSection.model_fields["passage_speeds_kmh"].description
-    out.append(f"{'# passage_speeds_kmh = [60.0]':<44} # {speeds_doc}")
-    static_doc = OutputSection.model_fields["static_functions"].description
-    out.append(f"{'# static_functions = [96, 60]':<44} # {_comment(str(static_doc))}")
     return "\n".join(out) + "\n"
 
 

@@ -15,10 +15,11 @@ Coefficients c have shape (…, M, N): w = Σ_ij c_ij·X_i(x)·Y_j(y), with X_i,
 
 How many functions: a patch's moments converge once the functions resolve the patch. The default of
 :func:`static_size`, ``STATIC_FUNCTIONS_PER_PATCH`` = 4 functions per patch side, i.e.
-M = ⌈4·lx/a⌉, N = ⌈4·ly/b⌉ for the smallest patch a × b, gives 99 × 62 functions for the paper's slab and
-0.243 m patches; measured on that slab (free edges, ν = 0.2, patch of 47.2 kN at 0.8 MPa), the largest
-bottom stress under the patch changes by less than 0.4 % from 96 × 60 to 160 × 100 functions, at the
-free entry edge and at the centre alike (docs/slab.md, "The static reference").
+M = ⌈4·lx/a⌉, N = ⌈4·ly/b⌉ for the smallest patch a × b, gives 118 × 74 functions for the paper's slab and
+lorry (the front axle's 33.2 kN at 0.8 MPa: a 0.204 m square), 99 × 62 for the tandem's 0.243 m patches
+alone; measured on that slab (free edges, ν = 0.2, patch of 47.2 kN at 0.8 MPa), the largest bottom stress
+under the patch changes by less than 0.4 % from 96 × 60 to 160 × 100 functions, at the free entry edge
+and at the centre alike (docs/slab.md, "The static reference").
 """
 
 from __future__ import annotations

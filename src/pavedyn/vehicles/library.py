@@ -8,6 +8,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from pavedyn.text import plural
 from pavedyn.vehicles.model import Axle, Dof, FrictionLaw, Member, VehicleModel
 
 
@@ -104,7 +105,7 @@ def moving_force(forces_N: Sequence[float], offsets_m: Sequence[float]) -> Vehic
     """A train of constant vertical forces, downwards positive [N], at distances behind the first
     [m]; axle ids 1, 2, …; no dynamics."""
     if len(forces_N) != len(offsets_m):
-        raise ValueError(f"forces_N has {len(forces_N)} entries but offsets_m has {len(offsets_m)}")
+        raise ValueError(f"forces_N has {plural(len(forces_N), 'entry')} but offsets_m has {len(offsets_m)}")
     axles = tuple(
         Axle(i + 1, float(o), load=float(f)) for i, (f, o) in enumerate(zip(forces_N, offsets_m, strict=True))
     )
