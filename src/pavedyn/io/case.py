@@ -309,6 +309,9 @@ class FoundationSection(_Section):
 # [study]
 
 
+_PLAUSIBLE_SPEED = Plausible(1.0, 250.0, "km/h", "road vehicles: the paper's study is 5–130 km/h")
+
+
 class SpeedRange(_Section):
     """``speeds_kmh = {start, stop, step}``: from start to stop inclusive [km/h]."""
 
@@ -324,8 +327,6 @@ def _speeds_tag(v: Any) -> str | None:
         return "range"
     return None
 
-
-_PLAUSIBLE_SPEED = Plausible(1.0, 250.0, "km/h", "road vehicles: the paper's study is 5–130 km/h")
 
 SpeedsKmh = Annotated[
     Annotated[
@@ -768,13 +769,22 @@ def _plausibility_note(path: str, value: float, p: Plausible) -> str | None:
         return None
     side = "below" if v < p.low else "above"
     note = (
-        f"{path} = {value:g} {p.unit} is far {side} the {p.low:g}–{p.high:g} {p.unit} this quantity takes "
-        f"({p.source})"
+        f"{path} = {value:g} {p.unit} is far {side} the plausible {_short(p.low)}–{_short(p.high)} {p.unit}; "
+        f"{p.source}"
     )
     fits = [name for f, name in _FACTORS.items() if p.low <= v * f <= p.high]
     if fits:
-        note += f"; ×{fits[0]} would lie in it: a value in another unit? Keys are in SI units"
+        note += f"; ×{fits[0]} would be plausible: a value in another unit? (keys are in SI units)"
     return note
+
+
+def _short(x: float) -> str:
+    """1e+09 as 1e9, 10000 as 1e4, 500 as 500."""
+    text = f"{x:g}" if x == 0.0 or 1e-2 <= abs(x) < 1e4 else f"{x:.3g}"
+    if "e" in text:
+        mantissa, exponent = text.split("e")
+        text = f"{mantissa}e{int(exponent)}"
+    return text
 
 
 def plausibility_notes(data: dict[str, Any]) -> list[str]:
