@@ -123,7 +123,7 @@ def test_init_unknown_preset(tmp_path: Path) -> None:
 def test_validate_reports_the_stability_limit(tiny: Path) -> None:
     r = CliRunner().invoke(main, ["validate", str(tiny)])
     assert r.exit_code == 0
-    assert "2 variant(s) × 3 speed(s)" in r.stdout and "stability limit" in r.stdout
+    assert "2 variants × 3 speeds" in r.stdout and "stability limit" in r.stdout
 
 
 def test_run_writes_every_output(tiny: Path, tmp_path: Path) -> None:

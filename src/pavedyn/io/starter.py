@@ -172,7 +172,7 @@ def _variant_example(vehicle: Preset) -> list[str]:
         return [f"# variants: {desc}; a {vehicle.values['model']} has no dofs to set"]
     zeros = toml_value([0.0] * len(cls.dof_names))
     return [
-        f"# {desc}; r0 lists {', '.join(cls.dof_names)}:",
+        f"# variants: {desc}; r0 lists {', '.join(cls.dof_names)}:",
         "# [[study.variants]]",
         '# name = "raised"',
         f"# r0 = {zeros}",
