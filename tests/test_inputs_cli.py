@@ -127,19 +127,27 @@ def test_a_mistyped_bundled_case_gets_did_you_mean(tmp_path: Path, monkeypatch: 
 
 
 def test_the_resolved_case_keeps_the_name_and_the_paper_comparison(tmp_path: Path) -> None:
+    """The comparison follows the case's name (recorded in the resolved file) or its content, never
+    the command line's argument."""
     paper = load_case("paper")
-    assert paper.reproduces_paper()
+    assert paper.compares_with_paper()
     resolved = tmp_path / "case.resolved.toml"
     write_resolved_case(paper.resolved, resolved, "case 'paper' with presets resolved")
     again = load_case(resolved)
-    assert again.name == "paper" and again.reproduces_paper()
-    # A changed physics is no longer the paper's study, whatever its name.
+    assert again.name == "paper" and again.compares_with_paper()
+    # Named "paper", other parameters (README: the paper's table with tatra815-assumed): compared.
     changed = again.with_values({"vehicle.k3": 1.2e6})
-    assert changed.name == "paper" and not changed.reproduces_paper()
-    # Without a name the file's name is the case's.
+    assert changed.name == "paper" and changed.compares_with_paper()
+    # Without a name the file's name is the case's; the same values under another name: compared,
+    # other values under another name: not.
     data = dict(paper.resolved)
     del data["name"]
-    assert case_from_dict(data, source=str(tmp_path / "mine.toml")).name == "mine"
+    mine = case_from_dict(data, source=str(tmp_path / "mine.toml"))
+    assert mine.name == "mine" and mine.compares_with_paper()
+    assert not mine.with_values({"vehicle.k3": 1.2e6}).compares_with_paper()
+    # Named "paper" but not the paper's study or vehicle: nothing to compare.
+    assert not again.with_values({"study.speeds_kmh": [60.0]}).compares_with_paper()
+    assert not load_case("paper-free").compares_with_paper()
 
 
 def test_rerunning_the_resolved_paper_case_writes_the_comparison(tmp_path: Path) -> None:

@@ -28,7 +28,7 @@ def test_the_default_starter_is_the_paper_case() -> None:
     paper = load_case("paper")
     for section in ("vehicle", "slab", "foundation", "study"):
         assert getattr(starter.model, section) == getattr(paper.model, section), section
-    assert starter.reproduces_paper()
+    assert starter.compares_with_paper()  # by value: the starter is not named "paper"
 
 
 def test_the_default_presets_are_those_of_the_bundled_paper_case() -> None:

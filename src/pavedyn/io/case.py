@@ -604,11 +604,20 @@ class Case:
             )
         return notes
 
-    def reproduces_paper(self) -> bool:
-        """Whether the vehicle, slab, foundation and study are those of the bundled case ``paper``
-        (by value, whatever the case is called), so that the paper's reported extremes apply."""
+    def compares_with_paper(self) -> bool:
+        """Whether a run sets the paper's reported extremes beside the summary (paper_comparison.csv):
+        the case is the paper's, by name (``name = "paper"``, which case.resolved.toml records, or the
+        bundled case; its parameters may differ, e.g. ``tatra815-assumed``) or by value (the vehicle,
+        slab, foundation and study of ``paper`` under any name); and only if its study has the paper's
+        speeds and variants and its vehicle is a Tatra 815, whose axles 3–5 the extremes are of."""
         paper = _paper_model()
-        return all(getattr(self.model, s) == getattr(paper, s) for s in REQUIRED_SECTIONS)
+        if self.model.vehicle.model != "tatra815":
+            return False
+        st, ps = self.model.study, paper.study
+        if (st.speeds(), st.variants) != (ps.speeds(), ps.variants):
+            return False
+        same = all(getattr(self.model, s) == getattr(paper, s) for s in REQUIRED_SECTIONS)
+        return self.name == "paper" or same
 
     def size(self) -> StudySize:
         """How large the study is: passages, integration steps, stored samples (:class:`StudySize`)."""
