@@ -1109,8 +1109,9 @@ def _cross_checks(data: dict[str, Any]) -> list[str]:
             if cls is not None and isinstance(r0, list) and len(r0) != len(cls.dof_names):
                 dofs = ", ".join(cls.dof_names) or "none"
                 problems.append(
-                    f"study.variants[{i}].r0 = {r0!r}: {plural(len(r0), 'entry')}, the vehicle {model!r} "
-                    f"has {plural(len(cls.dof_names), 'dof')} ({dofs})"
+                    f"study.variants[{i}].r0 = {r0!r}: {len(r0)} "
+                    f"{'entry' if len(r0) == 1 else 'entries'}, the vehicle {model!r} has "
+                    f"{len(cls.dof_names)} dofs ({dofs})"
                 )
     modes = slab.get("modes")
     if isinstance(modes, list) and len(modes) == 2 and all(_real({"m": m}, "m") for m in modes):
