@@ -53,7 +53,7 @@ def test_the_starter_lists_every_key(vehicle: str) -> None:
     text = starter_case([f"vehicle.{vehicle}"])
     case = parse_case(text, "starter.toml")
     cls = VEHICLE_MODELS[case.model.vehicle.model]
-    expected = {k for k in cls.model_fields if k != "model"} | {"model"}
+    expected = {k for k in cls.model_fields if k != "model"} | {"model", "name"}
     for section in (SlabSection, FoundationSection, StudySection, OutputSection):
         expected |= set(section.model_fields)
     listed = _listed(text) | set(re.findall(r"^# (\w+)(?: \(|: )", text, re.MULTILINE))
@@ -75,3 +75,4 @@ def test_the_starter_with_every_key_uncommented_validates() -> None:
         lines.append(m.group(1) if m and not in_block and not line.startswith("# variants") else line)
     case = parse_case("\n".join(lines) + "\n", "uncommented.toml")
     assert case.model.output.contact_patch == [0.2, 0.25]
+    assert case.name == "my-case"

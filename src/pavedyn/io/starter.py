@@ -13,6 +13,7 @@ from pavedyn._version import __version__
 from pavedyn.errors import InputError
 from pavedyn.io.case import (
     REQUIRED_SECTIONS,
+    CaseModel,
     VEHICLE_MODELS,
     OutputSection,
     Preset,
@@ -133,13 +134,16 @@ def cls_section(cls: type[_Section]) -> str:
 def starter_case(preset_names: list[str] | None = None, command: str = "pavedyn init") -> str:
     """The text of a commented starter case that validates as written."""
     chosen = choose_presets(list(preset_names or []))
+    default = "" if preset_names else " The case `pavedyn run paper` runs."
     out = [
-        f"# pavedyn case file, written by `{command}` (pavedyn {__version__}).",
+        f"# pavedyn case file, written by `{command}` (pavedyn {__version__}).{default}",
         "# Check it with `pavedyn validate FILE`; run it with `pavedyn run FILE --out DIR`.",
         "# The schema, key by key: docs/case-files.md. Keys are the paper's symbols, in SI units",
         "# (speeds in km/h). A section that names a preset takes from it every key it leaves out:",
         "# uncomment a key below a preset to override the preset's value. Without a preset, every",
         "# key without a default must be given. `pavedyn presets` lists the presets and their sources.",
+        "",
+        f"{'# name = ' + toml_value('my-case'):<44} # {_comment(str(CaseModel.model_fields['name'].description))}",
         "",
     ]
     for section in REQUIRED_SECTIONS:
