@@ -13,8 +13,8 @@ from pavedyn._version import __version__
 from pavedyn.errors import InputError
 from pavedyn.io.case import (
     REQUIRED_SECTIONS,
-    CaseModel,
     VEHICLE_MODELS,
+    CaseModel,
     OutputSection,
     Preset,
     StudySection,
@@ -135,6 +135,7 @@ def starter_case(preset_names: list[str] | None = None, command: str = "pavedyn 
     """The text of a commented starter case that validates as written."""
     chosen = choose_presets(list(preset_names or []))
     default = "" if preset_names else " The case `pavedyn run paper` runs."
+    name_doc = CaseModel.model_fields["name"].description
     out = [
         f"# pavedyn case file, written by `{command}` (pavedyn {__version__}).{default}",
         "# Check it with `pavedyn validate FILE`; run it with `pavedyn run FILE --out DIR`.",
@@ -143,7 +144,7 @@ def starter_case(preset_names: list[str] | None = None, command: str = "pavedyn 
         "# uncomment a key below a preset to override the preset's value. Without a preset, every",
         "# key without a default must be given. `pavedyn presets` lists the presets and their sources.",
         "",
-        f"{'# name = ' + toml_value('my-case'):<44} # {_comment(str(CaseModel.model_fields['name'].description))}",
+        f"{'# name = ' + toml_value('my-case'):<44} # {_comment(str(name_doc))}",
         "",
     ]
     for section in REQUIRED_SECTIONS:
