@@ -205,3 +205,14 @@ def test_one_entry_is_singular() -> None:
     with pytest.raises(CaseError) as err:
         parse_case(text, "x")
     assert err.value.problems[0].startswith("vehicle.forces_N = []: needs at least 1 entry ")
+
+
+def test_the_report_counts_the_dofs_as_the_paper() -> None:
+    """The paper's section 2: "8 degrees of freedom ... three mass bodies with five degrees of freedom
+    and three massless degrees of freedom" (the contact points of axles 3, 4, 5)."""
+    from pavedyn.report import case_overview
+
+    vehicle = dict(case_overview(load_case("paper")))["vehicle"]
+    assert vehicle == (
+        "tatra815 (8 dofs: 5 mass dofs (r1, r2, r3, r4, r5) and 3 massless contact dofs, axles 3, 4, 5)"
+    )
