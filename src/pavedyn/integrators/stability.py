@@ -20,16 +20,21 @@ def rk4_amplification(z: NDArray[np.complex128]) -> NDArray[np.float64]:
 def vehicle_eigenvalues(system: CoupledSystem) -> NDArray[np.complex128]:
     """Eigenvalues [1/s] of the linear vehicle on rigid ground; friction inside its band acts as the
     viscous damping f/ḋc (MODEL.md §1), the stiffest case for an explicit integrator."""
+    if system.vehicle.n_dof == 0:
+        return np.zeros(0, dtype=complex)
+    return np.asarray(linalg.eigvals(_vehicle_matrix(system, include_friction=True)), dtype=complex)
+
+
+def _vehicle_matrix(system: CoupledSystem, include_friction: bool) -> NDArray[np.float64]:
+    """State matrix [1/s] of the linear vehicle on rigid ground, state (r, ṙ)."""
     v = system.vehicle
     n = v.n_dof
-    if n == 0:
-        return np.zeros(0, dtype=complex)
     minv = 1.0 / v.mass
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
     A[n:, :n] = -minv[:, None] * v.stiffness_matrix()
-    A[n:, n:] = -minv[:, None] * v.damping_matrix(include_friction=True)
-    return np.asarray(linalg.eigvals(A), dtype=complex)
+    A[n:, n:] = -minv[:, None] * v.damping_matrix(include_friction=include_friction)
+    return A
 
 
 def slab_eigenvalues(system: CoupledSystem) -> NDArray[np.complex128]:
@@ -87,22 +92,15 @@ def rk4_step_limit(eigenvalues: NDArray[np.complex128]) -> float:
 def _vehicle_mode(system: CoupledSystem, lam: complex) -> str:
     """Which vehicle dof and member dominate the eigenvalue ``lam`` of :func:`vehicle_eigenvalues`."""
     v = system.vehicle
-    n = v.n_dof
-    minv = 1.0 / v.mass
-    A = np.zeros((2 * n, 2 * n))
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = -minv[:, None] * v.stiffness_matrix()
-    A[n:, n:] = -minv[:, None] * v.damping_matrix(include_friction=True)
-    values, vectors = linalg.eig(A)
-    shape = vectors[:n, int(np.argmin(np.abs(values - lam)))]
+    values, vectors = linalg.eig(_vehicle_matrix(system, include_friction=True))
+    shape = vectors[: v.n_dof, int(np.argmin(np.abs(values - lam)))]
     dof = v.model.dofs[int(np.argmax(np.abs(shape)))].name
     kind = "oscillating" if abs(lam.imag) > abs(lam.real) else "overdamped"
-    # An overdamped mode this fast comes from a damper: the friction band f2/ḋc if it has one.
-    rates_with = rk4_step_limit(np.asarray([lam]))
-    no_friction = A.copy()
-    no_friction[n:, n:] = -minv[:, None] * v.damping_matrix(include_friction=False)
-    rates_without = rk4_step_limit(np.asarray(linalg.eigvals(no_friction), dtype=complex))
-    friction = bool(np.any(v.friction > 0.0)) and rates_without > 1.5 * rates_with
+    # The friction band sets the limit if the vehicle without it allows a clearly larger step.
+    limit_with = rk4_step_limit(np.asarray([lam]))
+    without = linalg.eigvals(_vehicle_matrix(system, include_friction=False))
+    limit_without = rk4_step_limit(np.asarray(without, dtype=complex))
+    friction = bool(np.any(v.friction > 0.0)) and limit_without > 1.5 * limit_with
     why = "; the friction band (f2/ḋc as viscous damping) sets it" if friction else ""
     shown = f"{lam.real:.3g}" if abs(lam.imag) < 1e-9 * abs(lam) else f"{lam:.3g}"
     return f"the {kind} vehicle mode mostly in {dof} (λ = {shown} 1/s){why}"
