@@ -13,49 +13,150 @@ import os
 import signal
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from types import FrameType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from pavedyn._version import __version__
-from pavedyn.calibration.command import calibrate as calibrate_command
 from pavedyn.errors import InputError, PavedynError
-from pavedyn.study import ProgressCallback, process_executor
+
+if TYPE_CHECKING:
+    from pavedyn.study import ProgressCallback
+
+# Nothing heavy is imported here: `pavedyn --help`, `presets` and `validate` start in a fraction of a
+# second; each command imports what it needs (numba, scipy, matplotlib, xarray) when it runs.
 
 DEFAULT_OUT = "runs/<case name>"
 EXIT_OK, EXIT_FAILURE, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
+class _Interrupts:
+    """SIGINT and SIGTERM during a command: recorded, and raised once as KeyboardInterrupt.
+
+    Python prints and ignores an exception raised inside a finaliser or a weakref callback, so a
+    KeyboardInterrupt alone can be lost (and the run then published). The signal is therefore also
+    recorded, and checked at safe points: after each passage and just before the output is published,
+    so that nothing is published after a signal. Once published, a signal comes after the end of the run
+    and is ignored; so is any signal after the first (the cleanup of the first must not be cut short).
+    """
+
+    def __init__(self) -> None:
+        self.received: int | None = None
+        self.published = False
+
+    def handler(self, signum: int, frame: FrameType | None) -> None:
+        if self.published or self.received is not None:
+            return
+        self.received = signum
+        raise KeyboardInterrupt
+
+    def check(self) -> None:
+        """Raise KeyboardInterrupt if a signal arrived (its first KeyboardInterrupt may have been lost)."""
+        if self.received is not None:
+            raise KeyboardInterrupt
+
+    def publish(self) -> None:
+        """Called just before the output is renamed into place: from here the run has ended."""
+        self.published = True  # a handler running from now on returns; one that ran before has recorded
+        self.check()
+
+    def unraisable(self, hook: Callable[[Any], None]) -> Callable[[Any], None]:
+        """``sys.unraisablehook`` that stays silent about the KeyboardInterrupt of a recorded signal
+        (raised inside a finaliser, where Python would print it as 'Exception ignored')."""
+
+        def quiet(args: Any) -> None:
+            if self.received is not None and isinstance(args.exc_value, KeyboardInterrupt):
+                return
+            hook(args)
+
+        return quiet
+
+
+_interrupts = _Interrupts()
+
+
+@contextmanager
+def _signals_recorded() -> Iterator[_Interrupts]:
+    """A fresh :class:`_Interrupts` handling SIGINT and SIGTERM for the duration of a command."""
+    global _interrupts
+    _interrupts = _Interrupts()
+    if threading_main():
+        previous = {s: signal.signal(s, _interrupts.handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    else:  # signals go to the main thread only; a command run in another thread keeps Python's handling
+        previous = {}
+    hook = sys.unraisablehook
+    sys.unraisablehook = _interrupts.unraisable(hook)
+    try:
+        yield _interrupts
+    finally:
+        sys.unraisablehook = hook
+        for s, h in previous.items():
+            signal.signal(s, h)
+
+
+def threading_main() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
 class _Group(click.Group):
-    """Turns pavedyn's errors into a message and an exit code, never a traceback."""
+    """Turns pavedyn's errors into a message and an exit code, never a traceback; records the
+    arguments (run.json's command) and handles SIGINT/SIGTERM (:class:`_Interrupts`)."""
+
+    def make_context(
+        self, info_name: str | None, args: list[str], parent: click.Context | None = None, **extra: Any
+    ) -> click.Context:
+        argv = list(args)  # click consumes the list while parsing
+        ctx = super().make_context(info_name, args, parent, **extra)
+        ctx.meta["pavedyn.argv"] = argv
+        return ctx
 
     def invoke(self, ctx: click.Context) -> Any:
-        try:
-            return super().invoke(ctx)
-        except PavedynError as err:
-            click.echo(f"error: {err}", err=True)
-            ctx.exit(err.exit_code)
-        except KeyboardInterrupt:
-            click.echo("interrupted: nothing was written", err=True)
-            ctx.exit(EXIT_INTERRUPTED)
-        except OSError as err:
-            click.echo(f"error: {err}", err=True)
-            ctx.exit(EXIT_FAILURE)
-        except (click.exceptions.Exit, click.ClickException, click.Abort):
-            raise
-        except Exception as err:
-            if os.environ.get("PAVEDYN_DEBUG"):
+        with _signals_recorded() as interrupts:
+            try:
+                result = super().invoke(ctx)
+                interrupts.check()
+                return result
+            except PavedynError as err:
+                click.echo(f"error: {err}", err=True)
+                ctx.exit(err.exit_code)
+            except KeyboardInterrupt:
+                click.echo("interrupted: nothing was written", err=True)
+                ctx.exit(EXIT_INTERRUPTED)
+            except OSError as err:
+                click.echo(f"error: {err}", err=True)
+                ctx.exit(EXIT_FAILURE)
+            except (click.exceptions.Exit, click.ClickException, click.Abort):
                 raise
-            click.echo(
-                f"internal error (a bug in pavedyn, please report it): {type(err).__name__}: {err}\n"
-                "rerun with PAVEDYN_DEBUG=1 for the traceback",
-                err=True,
-            )
-            ctx.exit(EXIT_FAILURE)
+            except Exception as err:
+                if os.environ.get("PAVEDYN_DEBUG"):
+                    raise
+                click.echo(
+                    f"internal error (a bug in pavedyn, please report it): {type(err).__name__}: {err}\n"
+                    "rerun with PAVEDYN_DEBUG=1 for the traceback",
+                    err=True,
+                )
+                ctx.exit(EXIT_FAILURE)
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted([*super().list_commands(ctx), *_LAZY_COMMANDS])
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        if cmd_name in _LAZY_COMMANDS and cmd_name not in self.commands:
+            import importlib
+
+            module, attr = _LAZY_COMMANDS[cmd_name]
+            self.add_command(getattr(importlib.import_module(module), attr), name=cmd_name)
+        return super().get_command(ctx, cmd_name)
+
+
+_LAZY_COMMANDS = {"calibrate": ("pavedyn.calibration.command", "calibrate")}
+"""Commands registered by module, imported when named (or listed by --help)."""
 
 
 @contextmanager
@@ -79,16 +180,12 @@ def _progress(total: int, quiet: bool) -> Iterator[ProgressCallback | None]:
         yield lambda done, _total: bar.update(task, completed=done)
 
 
-def _terminate(signum: int, frame: FrameType | None) -> None:
-    raise KeyboardInterrupt  # so that a killed run removes its temporary output like Ctrl-C does
-
-
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="pavedyn")
 def main() -> None:
     """pavedyn: a road vehicle crossing concrete pavement slabs.
 
-    Exit codes: 0 success, 2 bad input or usage, 1 failure while computing.
+    Exit codes: 0 success, 2 bad input or usage, 1 failure while computing, 130 interrupted.
     """
 
 
@@ -114,17 +211,24 @@ def run(case: str, out: Path | None, overwrite: bool, jobs: int, quiet: bool, no
     from pavedyn.io.case import load_case
     from pavedyn.io.output import check_target, write_study
     from pavedyn.report import case_overview
+    from pavedyn.study import process_executor
 
     t0 = time.perf_counter()
+    interrupts = _interrupts
     loaded = load_case(case)
     for note in loaded.notes():
         click.echo(f"note: {note}", err=True)
     out_dir = out if out is not None else Path("runs") / loaded.name
     check_target(out_dir, overwrite)
     spec = loaded.study()
-    signal.signal(signal.SIGTERM, _terminate)
     t1 = time.perf_counter()
-    with _progress(len(spec.tasks), quiet) as progress, process_executor(jobs) as ex:
+    with _progress(len(spec.tasks), quiet) as bar, process_executor(jobs) as ex:
+
+        def progress(done: int, total: int) -> None:
+            interrupts.check()  # a safe point: a signal whose KeyboardInterrupt was lost stops here
+            if bar is not None:
+                bar(done, total)
+
         result = loaded.run(executor=ex, progress=progress)
     t2 = time.perf_counter()
     comparison = None
@@ -138,7 +242,7 @@ def run(case: str, out: Path | None, overwrite: bool, jobs: int, quiet: bool, no
         out_dir,
         resolved_case=loaded.resolved,
         case_name=loaded.name,
-        command=["pavedyn", *sys.argv[1:]],
+        command=_command(),
         timings={"setup": t1 - t0, "compute": t2 - t1},
         overwrite=overwrite,
         figures=opts.figures and not no_figures,
@@ -148,6 +252,7 @@ def run(case: str, out: Path | None, overwrite: bool, jobs: int, quiet: bool, no
         case_overview=case_overview(loaded),
         comparison=comparison,
         metadata={"jobs": jobs},
+        before_publish=interrupts.publish,
     )
     if not quiet:
         _print_summary(result.summary(), comparison)
@@ -155,6 +260,11 @@ def run(case: str, out: Path | None, overwrite: bool, jobs: int, quiet: bool, no
             f"{len(result.passages)} passages in {t2 - t1:.2f} s (total {time.perf_counter() - t0:.2f} s); "
             f"results in {out_dir}"
         )
+
+
+def _command() -> list[str]:
+    """The command as typed (run.json), whoever invoked the group: a shell, ``python -m`` or a test."""
+    return ["pavedyn", *click.get_current_context().meta.get("pavedyn.argv", sys.argv[1:])]
 
 
 def _print_summary(summary: Any, comparison: Any) -> None:
@@ -246,9 +356,6 @@ def presets() -> None:
         if counts:
             click.echo("    values: " + ", ".join(f"{n} {s}" for s, n in sorted(counts.items())))
     click.echo("bundled cases: " + ", ".join(sorted(bundled_cases())))
-
-
-main.add_command(calibrate_command, name="calibrate")
 
 
 def _parse_modes(value: str) -> tuple[tuple[int, int], ...]:

@@ -39,3 +39,8 @@ class NumericalBlowUpError(ComputationError):
 
 def _blow_up(message: str, speed_kmh: float, variant: str, time: float) -> NumericalBlowUpError:
     return NumericalBlowUpError(message, speed_kmh=speed_kmh, variant=variant, time=time)
+
+
+class OutputError(PavedynError):
+    """The outputs could not be written (a directory that cannot be created, a full disk; exit code 1).
+    Nothing is left half-written."""

@@ -7,6 +7,7 @@ this process. Results come back in the order of the study, whatever the order of
 
 from __future__ import annotations
 
+import signal
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor
 from contextlib import contextmanager
@@ -273,14 +274,47 @@ def run_study(
 @contextmanager
 def process_executor(jobs: int) -> Iterator[Executor | None]:
     """Passages in ``jobs`` worker processes (None for ``jobs`` ≤ 1: in this process). Any
-    ``concurrent.futures``-style executor serves :func:`run_study` the same way."""
+    ``concurrent.futures``-style executor serves :func:`run_study` the same way.
+
+    The workers ignore SIGINT (Ctrl-C reaches the whole process group: the parent handles it) and are
+    terminated, not waited for, when the block ends with an exception, an interrupt included.
+    """
     if jobs <= 1:
         yield None
         return
     import multiprocessing
 
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork")) as ex:
+    ex = ProcessPoolExecutor(
+        max_workers=jobs, mp_context=multiprocessing.get_context("fork"), initializer=_worker_signals
+    )
+    try:
+        # Start the workers with SIGINT blocked: a fork copies the parent's handler, which would raise
+        # in a worker (and print its traceback) before the worker's initializer has set it aside.
+        blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        try:
+            ex.submit(int).result()
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
         yield ex
+    except BaseException:
+        _terminate_workers(ex)
+        ex.shutdown(wait=True, cancel_futures=True)
+        raise
+    ex.shutdown(wait=True)
+
+
+def _worker_signals() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_SETMASK, set())
+
+
+def _terminate_workers(ex: ProcessPoolExecutor) -> None:
+    """Stop the pool's workers now: a passage being computed is not waited for."""
+    processes = getattr(ex, "_processes", None) or {}  # no public way before Python 3.14
+    for p in list(processes.values()):
+        if p.is_alive():
+            p.terminate()
 
 
 def speeds_range(start: float, stop: float, step: float) -> tuple[float, ...]:

@@ -10,7 +10,6 @@ from typing import Any
 import click
 
 from pavedyn.errors import PavedynError
-from pavedyn.study import process_executor
 
 
 class _Progress:
@@ -75,6 +74,7 @@ def calibrate(
     from pavedyn.calibration.problem import Problem
     from pavedyn.calibration.targets import load_targets
     from pavedyn.io.case import load_case
+    from pavedyn.study import process_executor
 
     t0 = time.perf_counter()
     try:

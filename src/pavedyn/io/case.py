@@ -31,6 +31,7 @@ from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, Validatio
 
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import InputError
+from pavedyn.io.names import clashing_names, name_problem
 from pavedyn.slab import Foundation, Plate, make_basis
 from pavedyn.slab.loads import contact_patch
 from pavedyn.slab.static import MAX_STATIC_FUNCTIONS
@@ -827,7 +828,15 @@ def _cross_checks(data: dict[str, Any]) -> list[str]:
             if isinstance(name, str):
                 if name in seen:
                     problems.append(f"study.variants[{i}].name = {name!r}: duplicate variant name")
+                elif name and (why := name_problem(name)) is not None:
+                    problems.append(f"study.variants[{i}].name = {name!r}: {why}")
                 seen.add(name)
+        named = [str(v.get("name", "")) if isinstance(v, dict) else "" for v in variants]
+        for i, name, other in clashing_names(named):
+            problems.append(
+                f"study.variants[{i}].name = {name!r}: differs from {other!r} only in case "
+                "(their files would be one on a case-insensitive file system)"
+            )
             r0 = v.get("r0")
             if cls is not None and isinstance(r0, list) and len(r0) != len(cls.dof_names):
                 dofs = ", ".join(cls.dof_names) or "none"

@@ -1,8 +1,9 @@
 """Writing a study's results into an output directory, all or nothing.
 
 Everything is written into a temporary sibling of the target, which is renamed onto the target only once
-complete: an interrupted or failed run leaves no half result, and an existing non-empty directory is
-replaced only when asked to (``overwrite``).
+complete: an interrupted or failed run leaves no half result. An existing non-empty directory is replaced
+only when asked to (``overwrite``) and only if pavedyn wrote it (it holds a ``run.json`` of pavedyn's):
+anything else is never deleted.
 """
 
 from __future__ import annotations
@@ -16,49 +17,119 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import tomli_w
-
 from pavedyn._version import __version__
-from pavedyn.errors import InputError
-from pavedyn.results import StudyResult
+from pavedyn.errors import InputError, OutputError
+from pavedyn.io.names import clashing_names, name_problem
 
 if TYPE_CHECKING:
     import pandas as pd
 
+    from pavedyn.results import StudyResult
+
 SUMMARY_FLOAT_FORMAT = "%.10g"
 
 
-def check_target(out: Path, overwrite: bool) -> None:
-    """Refuse an existing non-empty directory (or a file) unless ``overwrite``."""
+@dataclass(frozen=True)
+class Wording:
+    """How errors name the output directory and the overwrite switch: the command line's options, or the
+    Python API's arguments."""
+
+    out: str
+    overwrite: str
+
+
+CLI = Wording(out="--out", overwrite="pass --overwrite")
+API = Wording(out="out", overwrite="pass overwrite=True")
+
+
+def is_pavedyn_output(folder: Path) -> bool:
+    """Whether ``folder`` is an output directory pavedyn wrote: it holds pavedyn's run.json."""
+    try:
+        meta = json.loads((folder / "run.json").read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return False
+    return isinstance(meta, dict) and "pavedyn" in meta and "command" in meta
+
+
+def check_target(out: Path, overwrite: bool, wording: Wording = CLI) -> None:
+    """Refuse a file, and an existing non-empty directory unless ``overwrite`` and pavedyn wrote it."""
     if out.exists() and not out.is_dir():
-        raise InputError(f"--out {str(out)!r} exists and is not a directory")
-    if out.is_dir() and any(out.iterdir()) and not overwrite:
-        raise InputError(f"--out {str(out)!r} exists and is not empty; pass --overwrite to replace it")
+        raise InputError(f"{wording.out} {str(out)!r} exists and is not a directory")
+    try:
+        empty = not out.is_dir() or not any(out.iterdir())
+    except OSError as err:
+        raise OutputError(f"{wording.out} {str(out)!r}: cannot read the directory: {err}") from None
+    if empty:
+        return
+    if not is_pavedyn_output(out):
+        raise InputError(
+            f"{wording.out} {str(out)!r} exists, is not empty and was not written by pavedyn (no run.json "
+            "of pavedyn's): it is never replaced, not even with overwrite; choose another directory"
+        )
+    if not overwrite:
+        raise InputError(
+            f"{wording.out} {str(out)!r} holds a previous result; {wording.overwrite} to replace it"
+        )
+
+
+def check_names(result: StudyResult) -> None:
+    """Refuse variant names that cannot be file-name stems (a result built without a case file)."""
+    problems = [f"variant {v!r}: {why}" for v in result.variants if (why := name_problem(v)) is not None]
+    clashes = clashing_names(result.variants)
+    problems += [f"variant {v!r}: differs from {other!r} only in case" for _, v, other in clashes]
+    if problems:
+        raise InputError("; ".join(problems))
 
 
 @contextlib.contextmanager
-def staged_directory(out: Path, overwrite: bool) -> Iterator[Path]:
-    """A temporary sibling of ``out`` to write into; renamed onto ``out`` if the block completes."""
-    check_target(out, overwrite)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
-    umask = os.umask(0)
-    os.umask(umask)
-    tmp.chmod(0o777 & ~umask)  # mkdtemp's 0o700 would otherwise become the result's mode
+def staged_directory(
+    out: Path,
+    overwrite: bool,
+    *,
+    wording: Wording = CLI,
+    before_publish: Callable[[], None] | None = None,
+) -> Iterator[Path]:
+    """A temporary sibling of ``out`` to write into; renamed onto ``out`` if the block completes.
+
+    ``before_publish()`` is called just before the rename and may raise to stop it (the command line's
+    check that no interrupt arrived meanwhile); after it returns the result is published.
+    """
+    check_target(out, overwrite, wording)
     try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    except OSError as err:
+        raise OutputError(f"cannot create the output directory {str(out)!r}: {err}") from None
+    try:
+        umask = os.umask(0)
+        os.umask(umask)
+        tmp.chmod(0o777 & ~umask)  # mkdtemp's 0o700 would otherwise become the result's mode
         yield tmp
+        if before_publish is not None:
+            before_publish()
+        _publish(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+def _publish(tmp: Path, out: Path) -> None:
+    """Rename ``tmp`` onto ``out``; a previous result there is set aside first and put back on failure."""
     old = None
     if out.exists():
         old = out.parent / f".{out.name}.old-{os.getpid()}"
         out.rename(old)
-    tmp.rename(out)
+    try:
+        tmp.rename(out)
+    except BaseException:
+        if old is not None:
+            old.rename(out)
+        raise
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
 
@@ -76,6 +147,8 @@ def write_histories(result: StudyResult, path: Path) -> None:
 
 
 def write_resolved_case(resolved: dict[str, Any], path: Path, header: str) -> None:
+    import tomli_w
+
     text = tomli_w.dumps(resolved)
     path.write_text(f"# {header}\n{text}", encoding="utf-8")
 
@@ -167,39 +240,48 @@ def write_study(
     comparison: pd.DataFrame | None = None,
     extra_tables: dict[str, Callable[[Path], None]] | None = None,
     metadata: dict[str, Any] | None = None,
+    wording: Wording = CLI,
+    before_publish: Callable[[], None] | None = None,
 ) -> Path:
     """Write summary.csv, histories.nc, case.resolved.toml, run.json, figures/ and report.html into
     ``out``, all or nothing (:func:`staged_directory`). ``comparison`` is written as
-    paper_comparison.csv and shown in the report."""
-    t0 = time.perf_counter()
-    with staged_directory(out, overwrite) as tmp:
-        write_summary(result, tmp / "summary.csv")
-        if histories:
-            write_histories(result, tmp / "histories.nc")
-        header = f"case {case_name!r} with presets resolved"
-        write_resolved_case(resolved_case, tmp / "case.resolved.toml", header)
-        if comparison is not None:
-            comparison.to_csv(tmp / "paper_comparison.csv", index=False, float_format="%.6g")
-        for name, writer in (extra_tables or {}).items():
-            writer(tmp / name)
-        pngs = write_figures(result, tmp / "figures", passage_speeds_kmh) if figures else []
-        meta = run_metadata(command, timings, {"case": case_name, **(metadata or {}), **result.attrs})
-        if report:
-            from pavedyn.report import Figure, build_report
+    paper_comparison.csv and shown in the report. ``command`` is recorded in run.json as given.
 
-            files = sorted(str(p.relative_to(tmp)) for p in tmp.rglob("*") if p.is_file())
+    Raises :class:`InputError` for a target that may not be replaced or a variant name that cannot be
+    a file name (before anything is written), :class:`OutputError` if writing fails."""
+    check_names(result)
+    t0 = time.perf_counter()
+    try:
+        with staged_directory(out, overwrite, wording=wording, before_publish=before_publish) as tmp:
+            write_summary(result, tmp / "summary.csv")
+            if histories:
+                write_histories(result, tmp / "histories.nc")
+            header = f"case {case_name!r} with presets resolved"
+            write_resolved_case(resolved_case, tmp / "case.resolved.toml", header)
+            if comparison is not None:
+                comparison.to_csv(tmp / "paper_comparison.csv", index=False, float_format="%.6g")
+            for name, writer in (extra_tables or {}).items():
+                writer(tmp / name)
+            pngs = write_figures(result, tmp / "figures", passage_speeds_kmh) if figures else []
+            meta = run_metadata(command, timings, {"case": case_name, **(metadata or {}), **result.attrs})
+            if report:
+                from pavedyn.report import Figure, build_report
+
+                files = sorted(str(p.relative_to(tmp)) for p in tmp.rglob("*") if p.is_file())
+                meta["timings_s"] = {**timings, "write": time.perf_counter() - t0}
+                text = build_report(
+                    case_name=case_name,
+                    summary=result.summary(),
+                    case_overview=case_overview or [],
+                    metadata=meta,
+                    resolved_case_toml=(tmp / "case.resolved.toml").read_text(encoding="utf-8"),
+                    figures=[Figure(caption, png.read_bytes()) for caption, png in pngs],
+                    comparison=comparison,
+                    files=[*files, "run.json"],
+                )
+                (tmp / "report.html").write_text(text, encoding="utf-8")
             meta["timings_s"] = {**timings, "write": time.perf_counter() - t0}
-            text = build_report(
-                case_name=case_name,
-                summary=result.summary(),
-                case_overview=case_overview or [],
-                metadata=meta,
-                resolved_case_toml=(tmp / "case.resolved.toml").read_text(encoding="utf-8"),
-                figures=[Figure(caption, png.read_bytes()) for caption, png in pngs],
-                comparison=comparison,
-                files=[*files, "run.json"],
-            )
-            (tmp / "report.html").write_text(text, encoding="utf-8")
-        meta["timings_s"] = {**timings, "write": time.perf_counter() - t0}
-        write_json(meta, tmp / "run.json")
+            write_json(meta, tmp / "run.json")
+    except OSError as err:
+        raise OutputError(f"cannot write the outputs into {str(out)!r}: {err}; nothing was written") from None
     return out
