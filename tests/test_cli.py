@@ -150,8 +150,9 @@ def test_jobs_give_a_byte_identical_summary(tiny: Path, tmp_path: Path) -> None:
 
 def test_overwrite_replaces_a_previous_result(tiny: Path, tmp_path: Path) -> None:
     out = tmp_path / "out"
-    out.mkdir()
-    (out / "old.txt").write_text("old")
+    r = CliRunner().invoke(main, ["run", str(tiny), "--out", str(out), "-q"])
+    assert r.exit_code == 0, r.output
+    (out / "old.txt").write_text("old")  # a file of the previous result (e.g. of an older version)
     r = CliRunner().invoke(main, ["run", str(tiny), "--out", str(out), "--overwrite", "-q"])
     assert r.exit_code == 0, r.output
     assert "old.txt" not in _siblings(out) and "summary.csv" in _siblings(out)

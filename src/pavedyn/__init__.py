@@ -45,12 +45,25 @@ def run(case: Case | str | Path, **kwargs: Any) -> StudyResult:
     return loaded.run(**kwargs)
 
 
-def write_outputs(result: StudyResult, case: Case, out: str | Path, *, overwrite: bool = False) -> Path:
+def write_outputs(
+    result: StudyResult,
+    case: Case,
+    out: str | Path,
+    *,
+    overwrite: bool = False,
+    command: list[str] | None = None,
+) -> Path:
     """Write a result into the output directory ``out`` as ``pavedyn run`` does (summary.csv,
-    histories.nc, case.resolved.toml, run.json, figures, report.html; all or nothing)."""
+    histories.nc, case.resolved.toml, run.json, figures, report.html; all or nothing).
+
+    An existing non-empty ``out`` is replaced only with ``overwrite=True``, and only if pavedyn wrote it
+    (it holds pavedyn's run.json); anything else is never deleted. ``command`` is recorded in run.json
+    (default: this Python process's command line). Raises :class:`pavedyn.errors.InputError` for a
+    target it may not replace, :class:`pavedyn.errors.OutputError` if writing fails."""
+    import sys
     from pathlib import Path
 
-    from pavedyn.io.output import write_study
+    from pavedyn.io.output import API, write_study
     from pavedyn.report import case_overview
 
     opts = case.model.output
@@ -59,7 +72,7 @@ def write_outputs(result: StudyResult, case: Case, out: str | Path, *, overwrite
         Path(out),
         resolved_case=case.resolved,
         case_name=case.name,
-        command=["python", "pavedyn.write_outputs"],
+        command=list(command) if command is not None else ["python", *sys.argv],
         timings={},
         overwrite=overwrite,
         figures=opts.figures,
@@ -67,6 +80,7 @@ def write_outputs(result: StudyResult, case: Case, out: str | Path, *, overwrite
         report=opts.report,
         passage_speeds_kmh=opts.passage_speeds_kmh,
         case_overview=case_overview(case),
+        wording=API,
     )
 
 
@@ -81,3 +95,8 @@ def __getattr__(name: str) -> Any:
 
         return StudyResult
     raise AttributeError(f"module 'pavedyn' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    # The API, not the helpers of this module's annotations (Any, TYPE_CHECKING, annotations).
+    return sorted(__all__)

@@ -213,10 +213,17 @@ class StudyResult:
         return ds
 
     def plot_summary(self, column: str = "w_max_mm", ax: Axes | None = None) -> Axes:
-        """A summary column against speed, one line per variant (delegates to :mod:`pavedyn.plotting`)."""
+        """A summary column against speed, one line per variant (delegates to :mod:`pavedyn.plotting`);
+        raises :class:`~pavedyn.errors.InputError` (a ValueError) naming the columns for an unknown one."""
         from pavedyn import plotting
 
-        return plotting.summary_vs_speed(self.summary(), column, ax=ax)
+        summary = self.summary()
+        if column not in summary.columns or column in ("variant", "speed_kmh"):
+            from pavedyn.errors import InputError
+
+            valid = ", ".join(c for c in summary.columns if c not in ("variant", "speed_kmh"))
+            raise InputError(f"plot_summary: column {column!r} is not in the summary; valid columns: {valid}")
+        return plotting.summary_vs_speed(summary, column, ax=ax)
 
     def plot_passage(
         self, variant: str, speed_kmh: float, quantity: str = "w_mid", ax: Axes | None = None
