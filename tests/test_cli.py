@@ -176,9 +176,9 @@ def test_non_finite_state_names_speed_and_variant(
     """The kernel's non-finite flag (a state gone NaN) stops the run like an overflow."""
     import dataclasses
 
-    from pavedyn import study
+    from pavedyn import integrators
 
-    real = study.integrate_rk4
+    real = integrators.integrate_rk4
 
     def nan_at_80(system, speed, r0, dt):  # type: ignore[no-untyped-def]
         raw = real(system, speed, r0, dt)
@@ -188,7 +188,7 @@ def test_non_finite_state_names_speed_and_variant(
         w[10] = float("nan")
         return dataclasses.replace(raw, w_mid=w[:11], failed_at=10)
 
-    monkeypatch.setattr(study, "integrate_rk4", nan_at_80)
+    monkeypatch.setattr(integrators, "integrate_rk4", nan_at_80)
     r = CliRunner().invoke(main, ["run", str(tiny), "--out", str(tmp_path / "out"), "-q"])
     assert r.exit_code == 1
     assert "diverged" in r.stderr and "variant 'rest'" in r.stderr and "80 km/h" in r.stderr

@@ -111,6 +111,9 @@ class _Group(click.Group):
     def make_context(
         self, info_name: str | None, args: list[str], parent: click.Context | None = None, **extra: Any
     ) -> click.Context:
+        # pydantic looks for plugins in every installed distribution's entry points when it builds the
+        # first model (0.1 s); pavedyn's case models use none.
+        os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
         argv = list(args)  # click consumes the list while parsing
         ctx = super().make_context(info_name, args, parent, **extra)
         ctx.meta["pavedyn.argv"] = argv
@@ -343,8 +346,8 @@ def init(file: Path, preset_names: tuple[str, ...], overwrite: bool) -> None:
 @main.command()
 def presets() -> None:
     """List the bundled presets with their sources."""
-    from pavedyn.io.case import bundled_cases
-    from pavedyn.io.case import presets as table
+    from pavedyn.io.presets import bundled_cases
+    from pavedyn.io.presets import presets as table
 
     for (section, name), p in table().items():
         click.echo(f"[{section}] {name}: {p.description}")

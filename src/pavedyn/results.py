@@ -14,12 +14,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pavedyn.integrators.passage import RawPassage
-
 if TYPE_CHECKING:
     import pandas as pd
     import xarray as xr
     from matplotlib.axes import Axes
+
+    from pavedyn.integrators.passage import RawPassage
 
 
 def time_weights(t: NDArray[np.float64], segment: NDArray[np.int64]) -> NDArray[np.float64]:

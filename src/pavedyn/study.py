@@ -12,23 +12,21 @@ from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-from pavedyn.coupling import CoupledSystem
+from pavedyn import integrators
 from pavedyn.errors import InputError, NumericalBlowUpError
-from pavedyn.integrators import (
-    RawPassage,
-    check_modal_step,
-    check_rk4_step,
-    integrate_ivp,
-    integrate_modal,
-    integrate_rk4,
-)
-from pavedyn.quasistatic import quasi_static_passage, static_modal_response
 from pavedyn.results import PassageResult, StudyResult
-from pavedyn.stresses import StressModel, StressOptions, passage_stresses, stress_model
+
+if TYPE_CHECKING:
+    from pavedyn.coupling import CoupledSystem
+    from pavedyn.integrators import RawPassage
+    from pavedyn.stresses import StressModel, StressOptions
+
+# The integrators (numba, scipy.integrate) and the stresses (scipy.linalg) are imported when a passage
+# runs: a case is validated and its StudySpec built without them (`pavedyn validate` starts fast).
 
 KMH = 1.0 / 3.6
 """One km/h in m/s."""
@@ -117,11 +115,11 @@ def run_passage(
     """
     speed = speed_kmh * KMH
     if spec.integrator == "rk4":
-        raw = integrate_rk4(system, speed, variant.r0, spec.dt)
+        raw = integrators.integrate_rk4(system, speed, variant.r0, spec.dt)
     elif spec.integrator == "modal":
-        raw = integrate_modal(system, speed, variant.r0, spec.dt)
+        raw = integrators.integrate_modal(system, speed, variant.r0, spec.dt)
     else:
-        raw = integrate_ivp(
+        raw = integrators.integrate_ivp(
             system,
             speed,
             variant.r0,
@@ -162,6 +160,8 @@ def run_passage(
     if stresses is not None:
         result.summary.update(_stresses(system, spec, stresses, variant, speed))
     if spec.quasi_static:
+        from pavedyn.quasistatic import quasi_static_passage
+
         qs = quasi_static_passage(system, speed, spec.dt)
         w_qs = float(qs.w_mid.max())
         result.summary["w_qs_max_mm"] = w_qs * 1e3
@@ -175,6 +175,8 @@ def run_passage(
 
 def system_stress_model(system: CoupledSystem, options: StressOptions) -> StressModel:
     """The stress model (static reference and influence tables) of the system's passages."""
+    from pavedyn.stresses import stress_model
+
     v = system.vehicle
     if system.contact_patch is not None:  # the stresses' patches are those of the dynamics
         options = replace(options, patch=system.contact_patch)
@@ -190,7 +192,10 @@ def _stresses(
     The passage is integrated a second time, storing q at that interval: the summary's extremes come
     from every step of the first run, and storing q at every step would cost n_steps × n_modes.
     """
-    integrate = integrate_modal if spec.integrator == "modal" else integrate_rk4
+    from pavedyn.quasistatic import static_modal_response
+    from pavedyn.stresses import passage_stresses
+
+    integrate = integrators.integrate_modal if spec.integrator == "modal" else integrators.integrate_rk4
     raw = integrate(system, speed, variant.r0, spec.dt, dt_out=spec.output_dt, store_q=True)
     assert raw.q is not None
     x = raw.schedule.positions(raw.t, system.vehicle.offsets)
@@ -200,6 +205,9 @@ def _stresses(
 def _quasi_static_stress(system: CoupledSystem, model: StressModel, qs: RawPassage, every: float) -> float:
     """Largest bottom-fibre stress [Pa] of the quasi-static passage, on instants every ``every`` [s]:
     its states are the point loads' static response, so the stress is the reference patch stress."""
+    from pavedyn.quasistatic import static_modal_response
+    from pavedyn.stresses import passage_stresses
+
     keep = np.unique(np.searchsorted(qs.t, np.arange(0.0, qs.t[-1], every)))
     x = qs.schedule.positions(qs.t[keep], system.vehicle.offsets)
     P = qs.P[keep]
@@ -234,9 +242,9 @@ def run_study(
                 f"{system.vehicle.model.name!r} has {system.n_dof}"
             )
     if spec.integrator == "rk4":
-        check_rk4_step(system, spec.dt)
+        integrators.check_rk4_step(system, spec.dt)
     elif spec.integrator == "modal":
-        check_modal_step(system, spec.dt)
+        integrators.check_modal_step(system, spec.dt)
     stresses = None if spec.stresses is None else system_stress_model(system, spec.stresses)
     tasks = spec.tasks
     total = len(tasks)

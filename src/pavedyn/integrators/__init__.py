@@ -1,15 +1,37 @@
 """Time integration of a passage: the compiled kernels, RK4, exact modal propagation and
-``solve_ivp`` drivers, stability."""
+``solve_ivp`` drivers, stability.
 
-from pavedyn.integrators.kernels import tabulated_slab_arrays
-from pavedyn.integrators.passage import (
-    PassageStats,
-    RawPassage,
-    integrate_ivp,
-    integrate_modal,
-    integrate_rk4,
-)
-from pavedyn.integrators.stability import check_modal_step, check_rk4_step, rk4_step_limit
+The names are imported on first use (PEP 562): the kernels import numba and the drivers scipy.integrate,
+which checking a case's step (``pavedyn validate``) does not need.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from pavedyn.integrators.kernels import tabulated_slab_arrays
+    from pavedyn.integrators.passage import (
+        PassageStats,
+        RawPassage,
+        integrate_ivp,
+        integrate_modal,
+        integrate_rk4,
+    )
+    from pavedyn.integrators.stability import check_modal_step, check_rk4_step, rk4_step_limit
+
+_MODULE_OF = {
+    "tabulated_slab_arrays": "kernels",
+    "PassageStats": "passage",
+    "RawPassage": "passage",
+    "integrate_ivp": "passage",
+    "integrate_modal": "passage",
+    "integrate_rk4": "passage",
+    "check_modal_step": "stability",
+    "check_rk4_step": "stability",
+    "rk4_step_limit": "stability",
+}
 
 __all__ = [
     "PassageStats",
@@ -22,3 +44,15 @@ __all__ = [
     "rk4_step_limit",
     "tabulated_slab_arrays",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _MODULE_OF:
+        value = getattr(importlib.import_module(f"{__name__}.{_MODULE_OF[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

@@ -39,6 +39,8 @@ from numba import njit
 from numba.extending import overload
 from numpy.typing import ArrayLike, NDArray
 
+from pavedyn.integrators.tables import slab_tables
+
 # error_model="numpy": a division that could raise (Python's model) costs more than the rest of the
 # right-hand side, and no division here can be by zero (ḋc > 0, step h > 0).
 _jit = njit(cache=True, error_model="numpy")
@@ -215,14 +217,6 @@ def tabulated_slab_arrays(
         ph,
         dph,
     )
-
-
-def slab_tables(slab: tuple[Any, ...]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """(phi_tab, dphi_tab) of a slab tuple; a 5-tuple (the sine basis's arrays without the tables,
-    the convention before tabulated bases) has empty (0, 0) ones. Usable in compiled code too."""
-    if len(slab) == 7:
-        return slab[5], slab[6]
-    return np.zeros((0, 0)), np.zeros((0, 0))
 
 
 @overload(slab_tables)

@@ -16,7 +16,6 @@ from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.integrate import solve_ivp
 
 from pavedyn.coupling import CoupledSystem, Schedule
 from pavedyn.errors import ComputationError
@@ -319,6 +318,8 @@ def integrate_ivp(
     """One passage by ``scipy.integrate.solve_ivp``, restarted at each load switch; observed on the
     grid that :func:`integrate_rk4` would use with step ``dt_obs`` (dense output), so that extremes
     are taken at the same resolution."""
+    from scipy.integrate import solve_ivp  # 0.5 s to import: only for this path, not the RK4 or modal
+
     sched = system.schedule(speed)
     steps = sched.steps(dt_obs)
     veh, slab = kernels.pack_vehicle(system.vehicle_arrays), system.slab_arrays

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import linalg
 
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import StepTooLargeError
-from pavedyn.integrators import kernels
+from pavedyn.integrators.tables import slab_tables
 
 
 def rk4_amplification(z: NDArray[np.complex128]) -> NDArray[np.float64]:
@@ -28,7 +27,8 @@ def vehicle_eigenvalues(system: CoupledSystem) -> NDArray[np.complex128]:
     A[:n, n:] = np.eye(n)
     A[n:, :n] = -minv[:, None] * v.stiffness_matrix()
     A[n:, n:] = -minv[:, None] * v.damping_matrix(include_friction=True)
-    return np.asarray(linalg.eigvals(A), dtype=complex)
+    # numpy's eigvals (LAPACK geev, as scipy's): checking a step (`pavedyn validate`) needs no scipy
+    return np.asarray(np.linalg.eigvals(A), dtype=complex)
 
 
 def slab_eigenvalues(system: CoupledSystem) -> NDArray[np.complex128]:
@@ -40,7 +40,7 @@ def slab_eigenvalues(system: CoupledSystem) -> NDArray[np.complex128]:
     the table's largest φ_k² for a tabulated one."""
     slab = system.slab_arrays
     omega2, inv_mass, damp = slab[2], slab[3], slab[4]
-    phi_tab, _ = kernels.slab_tables(slab)
+    phi_tab, _ = slab_tables(slab)
     crest = (phi_tab**2).max(axis=1)[:, None] if phi_tab.shape[1] > 0 else 1.0
     v = system.vehicle
     tyres = v.tyre_of_axle[v.tyre_of_axle >= 0]

@@ -22,8 +22,6 @@ import math
 import re
 import tomllib
 from dataclasses import dataclass
-from functools import cache
-from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal
 
@@ -32,10 +30,11 @@ from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, Validatio
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import InputError
 from pavedyn.io.names import clashing_names, name_problem
+from pavedyn.io.presets import Preset as Preset  # re-exported: the case module's public names
+from pavedyn.io.presets import _presets, bundled_cases
+from pavedyn.io.presets import presets as presets
 from pavedyn.slab import Foundation, Plate, make_basis
 from pavedyn.slab.loads import contact_patch
-from pavedyn.slab.static import MAX_STATIC_FUNCTIONS
-from pavedyn.stresses import StressOptions
 from pavedyn.study import KMH, StudySpec, Variant, speeds_range
 from pavedyn.vehicles import (
     QuarterCarParams,
@@ -50,6 +49,7 @@ if TYPE_CHECKING:
     from concurrent.futures import Executor
 
     from pavedyn.results import StudyResult
+    from pavedyn.stresses import StressOptions  # scipy.linalg: imported when a case has stresses
     from pavedyn.study import ProgressCallback
 
 SECTIONS = ("vehicle", "slab", "foundation", "study", "output")
@@ -381,56 +381,7 @@ class CaseError(InputError):
 
 
 # ---------------------------------------------------------------------------------------------------
-# Presets
-
-
-@dataclass(frozen=True)
-class Preset:
-    """A bundled set of values for one section, with where each value comes from."""
-
-    section: str
-    name: str
-    description: str
-    source: str
-    values: dict[str, Any]
-    status: dict[str, str]
-    rationale: dict[str, str]
-
-
-def _read_package_toml(name: str) -> dict[str, Any]:
-    return tomllib.loads(resources.files("pavedyn.data").joinpath(name).read_text(encoding="utf-8"))
-
-
-@cache
-def _presets() -> dict[tuple[str, str], Preset]:
-    out: dict[tuple[str, str], Preset] = {}
-    for section, entries in _read_package_toml("presets.toml").items():
-        for name, body in entries.items():
-            out[(section, name)] = Preset(
-                section=section,
-                name=name,
-                description=body.get("description", ""),
-                source=body.get("source", ""),
-                values=dict(body["values"]),
-                status=dict(body.get("status", {})),
-                rationale=dict(body.get("rationale", {})),
-            )
-    return out
-
-
-def presets() -> dict[tuple[str, str], Preset]:
-    """All bundled presets, by (section, name)."""
-    return dict(_presets())
-
-
-def bundled_cases() -> dict[str, str]:
-    """Names of the bundled cases and their TOML text."""
-    folder = resources.files("pavedyn.data").joinpath("cases")
-    return {
-        p.name.removesuffix(".toml"): p.read_text(encoding="utf-8")
-        for p in folder.iterdir()
-        if p.name.endswith(".toml")
-    }
+# Presets: in pavedyn.io.presets (no pydantic, no numpy: `pavedyn presets` starts fast)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -489,6 +440,8 @@ class Case:
         out = self.model.output
         if not (out.stresses or out.probes):
             return None
+        from pavedyn.stresses import StressOptions
+
         probes = tuple((float(p[0]), float(p[1])) for p in out.probes)
         patch = None if out.contact_patch is None else (out.contact_patch[0], out.contact_patch[1])
         size = None if out.static_functions is None else (out.static_functions[0], out.static_functions[1])
@@ -777,12 +730,14 @@ def _cross_checks(data: dict[str, Any]) -> list[str]:
         and isinstance(size, list)
         and len(size) == 2
         and all(isinstance(v, int) and not isinstance(v, bool) for v in size)
-        and size[0] * size[1] > MAX_STATIC_FUNCTIONS
     ):
-        problems.append(
-            f"output.static_functions = {size!r}: {size[0] * size[1]} functions; with free edges at most "
-            f"{MAX_STATIC_FUNCTIONS} (a dense Cholesky factorisation)"
-        )
+        from pavedyn.slab.static import MAX_STATIC_FUNCTIONS  # scipy, needed by free edges anyway
+
+        if size[0] * size[1] > MAX_STATIC_FUNCTIONS:
+            problems.append(
+                f"output.static_functions = {size!r}: {size[0] * size[1]} functions; with free edges at "
+                f"most {MAX_STATIC_FUNCTIONS} (a dense Cholesky factorisation)"
+            )
 
     model = vehicle.get("model")
     if model == "moving_force":

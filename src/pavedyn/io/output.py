@@ -223,6 +223,12 @@ def write_figures(
     return out
 
 
+def _lap(phases: dict[str, float], name: str, since: float) -> float:
+    now = time.perf_counter()
+    phases[name] = now - since
+    return now
+
+
 def write_study(
     result: StudyResult,
     out: Path,
@@ -253,16 +259,22 @@ def write_study(
     t0 = time.perf_counter()
     try:
         with staged_directory(out, overwrite, wording=wording, before_publish=before_publish) as tmp:
+            phases: dict[str, float] = {}  # where the writing's time goes (run.json's write_s)
+            tick = time.perf_counter()
             write_summary(result, tmp / "summary.csv")
+            tick = _lap(phases, "summary", tick)
             if histories:
                 write_histories(result, tmp / "histories.nc")
+                tick = _lap(phases, "histories", tick)
             header = f"case {case_name!r} with presets resolved"
             write_resolved_case(resolved_case, tmp / "case.resolved.toml", header)
             if comparison is not None:
                 comparison.to_csv(tmp / "paper_comparison.csv", index=False, float_format="%.6g")
             for name, writer in (extra_tables or {}).items():
                 writer(tmp / name)
+            tick = time.perf_counter()
             pngs = write_figures(result, tmp / "figures", passage_speeds_kmh) if figures else []
+            tick = _lap(phases, "figures", tick) if figures else tick
             meta = run_metadata(command, timings, {"case": case_name, **(metadata or {}), **result.attrs})
             if report:
                 from pavedyn.report import Figure, build_report
@@ -280,7 +292,9 @@ def write_study(
                     files=[*files, "run.json"],
                 )
                 (tmp / "report.html").write_text(text, encoding="utf-8")
+                _lap(phases, "report", tick)
             meta["timings_s"] = {**timings, "write": time.perf_counter() - t0}
+            meta["write_s"] = phases
             write_json(meta, tmp / "run.json")
     except OSError as err:
         raise OutputError(f"cannot write the outputs into {str(out)!r}: {err}; nothing was written") from None

@@ -1,11 +1,34 @@
 """The slab: plate and foundation (:mod:`.plate`), loads (:mod:`.loads`), its modal bases (:mod:`.basis`,
-:mod:`.free_edge`, chosen by edge condition with :func:`make_basis`) and its stresses (:mod:`.stress`)."""
+:mod:`.free_edge`, chosen by edge condition with :func:`make_basis`) and its stresses (:mod:`.stress`).
 
-from pavedyn.slab.basis import SineBasis
-from pavedyn.slab.free_edge import FreeEdgeBasis
-from pavedyn.slab.loads import Load, contact_patch
-from pavedyn.slab.plate import Foundation, Plate, radius_of_relative_stiffness
-from pavedyn.slab.protocol import EDGE_CONDITIONS, ModalBasis, make_basis
+The names are imported on first use (PEP 562): the free-edge basis needs scipy, a simply supported
+slab does not.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from pavedyn.slab.basis import SineBasis
+    from pavedyn.slab.free_edge import FreeEdgeBasis
+    from pavedyn.slab.loads import Load, contact_patch
+    from pavedyn.slab.plate import Foundation, Plate, radius_of_relative_stiffness
+    from pavedyn.slab.protocol import EDGE_CONDITIONS, ModalBasis, make_basis
+
+_MODULE_OF = {
+    "EDGE_CONDITIONS": "protocol",
+    "Foundation": "plate",
+    "FreeEdgeBasis": "free_edge",
+    "Load": "loads",
+    "ModalBasis": "protocol",
+    "Plate": "plate",
+    "SineBasis": "basis",
+    "contact_patch": "loads",
+    "make_basis": "protocol",
+    "radius_of_relative_stiffness": "plate",
+}
 
 __all__ = [
     "EDGE_CONDITIONS",
@@ -19,3 +42,15 @@ __all__ = [
     "make_basis",
     "radius_of_relative_stiffness",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _MODULE_OF:
+        value = getattr(importlib.import_module(f"{__name__}.{_MODULE_OF[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

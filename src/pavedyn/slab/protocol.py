@@ -79,14 +79,15 @@ def make_basis(plate: Plate, foundation: Foundation, modes: tuple[int, int], edg
     ``edges = "free"`` the Rayleigh–Ritz basis of the isolated slab, M free–free beam functions along x
     and N along y (rigid-body functions included), hence M·N modes with heave, pitch and roll among them.
     """
-    from pavedyn.slab.basis import SineBasis
-    from pavedyn.slab.free_edge import FreeEdgeBasis
-
     if edges not in EDGE_CONDITIONS:
         raise ValueError(f"[slab] edges must be one of {EDGE_CONDITIONS}, got {edges!r}")
     if len(modes) != 2:
         raise ValueError(f"[slab] modes must be [M, N], got {modes!r}")
     M, N = modes
     if edges == "free":
+        from pavedyn.slab.free_edge import FreeEdgeBasis  # scipy: imported only for free edges
+
         return FreeEdgeBasis(plate, foundation, M, N, "free")
+    from pavedyn.slab.basis import SineBasis
+
     return SineBasis(plate, foundation, M, N)

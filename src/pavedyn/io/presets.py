@@ -1,0 +1,62 @@
+"""The bundled presets (data/presets.toml) and cases (data/cases/*.toml), read without validating.
+
+Kept apart from :mod:`pavedyn.io.case` (pydantic, numpy) so that listing them starts fast; the case
+module applies and validates them.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+from typing import Any
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A bundled set of values for one section, with where each value comes from."""
+
+    section: str
+    name: str
+    description: str
+    source: str
+    values: dict[str, Any]
+    status: dict[str, str]
+    rationale: dict[str, str]
+
+
+def _read_package_toml(name: str) -> dict[str, Any]:
+    return tomllib.loads(resources.files("pavedyn.data").joinpath(name).read_text(encoding="utf-8"))
+
+
+@cache
+def _presets() -> dict[tuple[str, str], Preset]:
+    out: dict[tuple[str, str], Preset] = {}
+    for section, entries in _read_package_toml("presets.toml").items():
+        for name, body in entries.items():
+            out[(section, name)] = Preset(
+                section=section,
+                name=name,
+                description=body.get("description", ""),
+                source=body.get("source", ""),
+                values=dict(body["values"]),
+                status=dict(body.get("status", {})),
+                rationale=dict(body.get("rationale", {})),
+            )
+    return out
+
+
+def presets() -> dict[tuple[str, str], Preset]:
+    """All bundled presets, by (section, name)."""
+    return dict(_presets())
+
+
+def bundled_cases() -> dict[str, str]:
+    """Names of the bundled cases and their TOML text."""
+    folder = resources.files("pavedyn.data").joinpath("cases")
+    return {
+        p.name.removesuffix(".toml"): p.read_text(encoding="utf-8")
+        for p in folder.iterdir()
+        if p.name.endswith(".toml")
+    }
