@@ -786,12 +786,6 @@ def _cross_checks(data: dict[str, Any]) -> list[str]:
                 elif name and (why := name_problem(name)) is not None:
                     problems.append(f"study.variants[{i}].name = {name!r}: {why}")
                 seen.add(name)
-        named = [str(v.get("name", "")) if isinstance(v, dict) else "" for v in variants]
-        for i, name, other in clashing_names(named):
-            problems.append(
-                f"study.variants[{i}].name = {name!r}: differs from {other!r} only in case "
-                "(their files would be one on a case-insensitive file system)"
-            )
             r0 = v.get("r0")
             if cls is not None and isinstance(r0, list) and len(r0) != len(cls.dof_names):
                 dofs = ", ".join(cls.dof_names) or "none"
@@ -800,6 +794,12 @@ def _cross_checks(data: dict[str, Any]) -> list[str]:
                     f"{'entry' if len(r0) == 1 else 'entries'}, the vehicle {model!r} has "
                     f"{len(cls.dof_names)} dofs ({dofs})"
                 )
+        names = [str(v.get("name", "")) if isinstance(v, dict) else "" for v in variants]
+        for i, name, other in clashing_names(names):
+            problems.append(
+                f"study.variants[{i}].name = {name!r}: differs from {other!r} only in case "
+                "(their files would be one on a case-insensitive file system)"
+            )
     modes = slab.get("modes")
     if isinstance(modes, list) and len(modes) == 2 and all(_real({"m": m}, "m") for m in modes):
         if modes[0] * modes[1] > MAX_MODES:

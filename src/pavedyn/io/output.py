@@ -43,8 +43,8 @@ class Wording:
     overwrite: str
 
 
-CLI = Wording(out="--out", overwrite="pass --overwrite")
-API = Wording(out="out", overwrite="pass overwrite=True")
+CLI = Wording(out="--out", overwrite="--overwrite")
+API = Wording(out="out", overwrite="overwrite=True")
 
 
 def is_pavedyn_output(folder: Path) -> bool:
@@ -69,11 +69,11 @@ def check_target(out: Path, overwrite: bool, wording: Wording = CLI) -> None:
     if not is_pavedyn_output(out):
         raise InputError(
             f"{wording.out} {str(out)!r} exists, is not empty and was not written by pavedyn (no run.json "
-            "of pavedyn's): it is never replaced, not even with overwrite; choose another directory"
+            f"of pavedyn's): it is never replaced, not even with {wording.overwrite}; choose another one"
         )
     if not overwrite:
         raise InputError(
-            f"{wording.out} {str(out)!r} holds a previous result; {wording.overwrite} to replace it"
+            f"{wording.out} {str(out)!r} holds a previous result; pass {wording.overwrite} to replace it"
         )
 
 
