@@ -217,13 +217,37 @@ def test_a_failure_to_write_is_reported_as_such_and_leaves_nothing(
     assert sorted(p.name for p in tmp_path.iterdir()) == ["case.toml"]
 
 
-def test_an_output_directory_that_cannot_be_created_is_reported(tmp_path: Path) -> None:
+def test_an_output_directory_that_cannot_be_made_is_refused_before_computing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from pavedyn import study
+
+    def not_to_be_run(*args: object, **kwargs: object) -> None:
+        raise AssertionError("the study ran although the output directory cannot be made")
+
+    monkeypatch.setattr(study, "run_study", not_to_be_run)
     (tmp_path / "case.toml").write_text(ONE_SPEED, encoding="utf-8")
     (tmp_path / "file").write_text("a file, not a directory")
-    out = tmp_path / "file" / "out"
+    out = tmp_path / "file" / "sub" / "out"
     r = CliRunner().invoke(main, ["run", str(tmp_path / "case.toml"), "--out", str(out), "-q"])
-    assert r.exit_code == 1, r.output
-    assert f"cannot create the output directory {str(out)!r}" in r.stderr
+    assert r.exit_code == 2, r.output
+    assert f"--out {str(out)!r}: {str(tmp_path / 'file')!r} is not a directory" in r.stderr
+
+
+def test_a_directory_that_cannot_be_created_when_writing_is_reported(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The check before computing passed, then the directory could not be made (it changed meanwhile)."""
+    from pavedyn.errors import OutputError
+    from pavedyn.io import output
+
+    monkeypatch.setattr(output, "check_target", lambda *args: None)
+    (tmp_path / "file").write_text("a file, not a directory")
+    out = tmp_path / "file" / "out"
+    with pytest.raises(OutputError, match=f"cannot create the output directory {str(out)!r}"):
+        with staged_directory(out, overwrite=False):
+            pass
+    assert [p.name for p in tmp_path.iterdir()] == ["file"]
 
 
 # The Python API (pavedyn.write_outputs): the API's wording, never the command line's

@@ -4,7 +4,9 @@ Exit codes: 0 success; 2 bad input or usage (the message names the key and the v
 while computing (e.g. a passage that diverged); 130 interrupted. Nothing is written on failure.
 
 Errors are handled once, in :class:`_Group`: a command raises :class:`PavedynError` and the group prints
-its message without a traceback, so a new command needs only its registration (``main.add_command``).
+its message without a traceback, so a new command needs only its registration (``main.add_command``, or
+``_LAZY_COMMANDS`` for one whose module is imported only when it is named). SIGINT and SIGTERM are
+handled there too (:class:`_Interrupts`).
 """
 
 from __future__ import annotations
@@ -84,7 +86,7 @@ def _signals_recorded() -> Iterator[_Interrupts]:
     """A fresh :class:`_Interrupts` handling SIGINT and SIGTERM for the duration of a command."""
     global _interrupts
     _interrupts = _Interrupts()
-    if threading_main():
+    if _in_main_thread():
         previous = {s: signal.signal(s, _interrupts.handler) for s in (signal.SIGINT, signal.SIGTERM)}
     else:  # signals go to the main thread only; a command run in another thread keeps Python's handling
         previous = {}
@@ -98,7 +100,7 @@ def _signals_recorded() -> Iterator[_Interrupts]:
             signal.signal(s, h)
 
 
-def threading_main() -> bool:
+def _in_main_thread() -> bool:
     import threading
 
     return threading.current_thread() is threading.main_thread()
@@ -147,7 +149,7 @@ class _Group(click.Group):
                 ctx.exit(EXIT_FAILURE)
 
     def list_commands(self, ctx: click.Context) -> list[str]:
-        return sorted([*super().list_commands(ctx), *_LAZY_COMMANDS])
+        return sorted({*super().list_commands(ctx), *_LAZY_COMMANDS})
 
     def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
         if cmd_name in _LAZY_COMMANDS and cmd_name not in self.commands:
@@ -201,7 +203,12 @@ def main() -> None:
     default=None,
     help=f"Output directory [default: {DEFAULT_OUT}].",
 )
-@click.option("--overwrite", is_flag=True, help="Replace a non-empty output directory.")
+@click.option(
+    "--overwrite",
+    is_flag=True,
+    help="Replace a previous result in the output directory (one with pavedyn's run.json; any other "
+    "non-empty directory is never replaced).",
+)
 @click.option("--jobs", type=click.IntRange(min=1), default=1, show_default=True, help="Parallel processes.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar and no tables on stdout.")
 @click.option("--no-figures", is_flag=True, help="Skip the figures (the report then has tables only).")
@@ -209,7 +216,8 @@ def run(case: str, out: Path | None, overwrite: bool, jobs: int, quiet: bool, no
     """Run CASE: a bundled case by name (`paper`) or a case file (TOML).
 
     Writes summary.csv, histories.nc, case.resolved.toml, run.json, figures/ and report.html into the
-    output directory, all at once when the run is complete.
+    output directory, all at once when the run is complete; Ctrl-C at any moment before that ends the
+    run with exit code 130 and writes nothing.
     """
     from pavedyn.io.case import load_case
     from pavedyn.io.output import check_target, write_study

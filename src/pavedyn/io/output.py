@@ -57,9 +57,17 @@ def is_pavedyn_output(folder: Path) -> bool:
 
 
 def check_target(out: Path, overwrite: bool, wording: Wording = CLI) -> None:
-    """Refuse a file, and an existing non-empty directory unless ``overwrite`` and pavedyn wrote it."""
+    """Refuse a file, a place where no directory can be made, and an existing non-empty directory
+    unless ``overwrite`` and pavedyn wrote it: checked before a run computes anything."""
     if out.exists() and not out.is_dir():
         raise InputError(f"{wording.out} {str(out)!r} exists and is not a directory")
+    ancestor = out.absolute().parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise InputError(f"{wording.out} {str(out)!r}: {str(ancestor)!r} is not a directory")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise InputError(f"{wording.out} {str(out)!r}: no permission to write into {str(ancestor)!r}")
     try:
         empty = not out.is_dir() or not any(out.iterdir())
     except OSError as err:
