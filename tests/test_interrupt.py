@@ -1,7 +1,7 @@
 """Ctrl-C (SIGINT to the process group) at any moment of `pavedyn run`: exit 130, nothing published.
 
-Real subprocesses, signalled at moments found by watching the run (its workers appear, its partial
-output directory appears, its figures folder appears) or by its CPU time, with --jobs 1 and --jobs 2.
+Real subprocesses, signalled at moments found by watching the run (its CPU time, its workers appear,
+its partial output directory appears, its figures appear), with --jobs 1 and --jobs 2.
 A KeyboardInterrupt raised inside a finaliser, which Python prints and ignores, is covered in process.
 """
 
@@ -79,11 +79,6 @@ def _alive(pid: int) -> bool:
 Moment = Callable[[int, Path], bool]
 
 
-def after_seconds(s: float) -> Moment:
-    t0 = time.monotonic()
-    return lambda pid, folder: time.monotonic() - t0 >= s
-
-
 def after_cpu_seconds(s: float) -> Moment:
     return lambda pid, folder: _cpu_seconds(pid) >= s
 
@@ -100,7 +95,16 @@ def writing_figures(pid: int, folder: Path) -> bool:
     return any(folder.glob(".out.partial-*/figures/*.png"))
 
 
-def _interrupt_run(tmp_path: Path, case: str, jobs: int, moment: Moment) -> subprocess.CompletedProcess[str]:
+def _interrupt_run(
+    tmp_path: Path,
+    case: str,
+    jobs: int,
+    moment: Moment,
+    signum: int = signal.SIGINT,
+    group: bool = True,
+) -> subprocess.CompletedProcess[str]:
+    """Run ``case``, send ``signum`` at ``moment`` (to the process group, as a terminal's Ctrl-C does,
+    or to the main process only) and check that the run ends with 130 and leaves nothing behind."""
     (tmp_path / "case.toml").write_text(case, encoding="utf-8")
     proc = subprocess.Popen(
         [str(PAVEDYN), "run", "case.toml", "--out", "out", "--jobs", str(jobs), "-q"],
@@ -121,7 +125,10 @@ def _interrupt_run(tmp_path: Path, case: str, jobs: int, moment: Moment) -> subp
             time.sleep(0.005)
         workers |= _children(proc.pid)
         assert not (tmp_path / "out").exists()  # the moment is before the end of the run
-        os.killpg(proc.pid, signal.SIGINT)
+        if group:
+            os.killpg(proc.pid, signum)
+        else:
+            os.kill(proc.pid, signum)
         stdout, stderr = proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
@@ -138,8 +145,8 @@ def _interrupt_run(tmp_path: Path, case: str, jobs: int, moment: Moment) -> subp
 
 def _moment(name: str, jobs: int) -> tuple[str, Moment]:
     """The case to run and the moment to interrupt it."""
-    if name == "start":  # imports, reading the case
-        return QUICK, after_seconds(0.3)
+    if name == "start":  # importing, reading the case (the command line's own start takes < 0.1 s CPU)
+        return QUICK, after_cpu_seconds(0.15)
     if name == "compute":  # with workers: once they run; alone: imports and setup take far less CPU
         return SLOW, workers_started if jobs > 1 else after_cpu_seconds(2.5)
     return QUICK, writing if name == "write" else writing_figures
@@ -151,6 +158,18 @@ def _moment(name: str, jobs: int) -> tuple[str, Moment]:
 def test_sigint_ends_the_run_with_130_and_nothing_published(tmp_path: Path, jobs: int, name: str) -> None:
     case, moment = _moment(name, jobs)
     _interrupt_run(tmp_path, case, jobs, moment)
+
+
+@pytest.mark.skipif(not PAVEDYN.exists(), reason="the pavedyn script is not installed beside python")
+def test_sigint_to_the_main_process_only_terminates_the_workers(tmp_path: Path) -> None:
+    """`kill -INT <pid>`: the workers get no signal; the main process must stop them."""
+    _interrupt_run(tmp_path, SLOW, 2, workers_started, group=False)
+
+
+@pytest.mark.skipif(not PAVEDYN.exists(), reason="the pavedyn script is not installed beside python")
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_sigterm_ends_the_run_like_sigint(tmp_path: Path, jobs: int) -> None:
+    _interrupt_run(tmp_path, QUICK, jobs, writing, signum=signal.SIGTERM, group=False)
 
 
 TINY = """
