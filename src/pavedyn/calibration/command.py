@@ -10,7 +10,6 @@ from typing import Any
 import click
 
 from pavedyn.errors import PavedynError
-from pavedyn.study import process_executor
 
 
 class _Progress:
@@ -103,6 +102,7 @@ def calibrate(
     from pavedyn.calibration.targets import load_targets
     from pavedyn.io.case import load_case
     from pavedyn.io.output import check_target
+    from pavedyn.study import process_executor
 
     t0 = time.perf_counter()
     command = ["pavedyn", "calibrate", case, "--targets", targets, "--out", str(out), "--jobs", str(jobs)]

@@ -40,6 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from pavedyn.integrators.jit import jit as _jit
 from pavedyn.integrators.jit import jit_borrow
+from pavedyn.integrators.tables import slab_tables
 
 # Observation statistics accumulated in the kernels, per quantity (w_mid, then each axle load):
 # [max, min, ∫(f - f_ref) dt, ∫(f - f_ref)² dt] with trapezoid weights inside each segment.
@@ -205,14 +206,6 @@ def tabulated_slab_arrays(
         ph,
         dph,
     )
-
-
-def slab_tables(slab: tuple[Any, ...]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """(phi_tab, dphi_tab) of a slab tuple; a 5-tuple (the sine basis's arrays without the tables,
-    the convention before tabulated bases) has empty (0, 0) ones. Usable in compiled code too."""
-    if len(slab) == 7:
-        return slab[5], slab[6]
-    return np.zeros((0, 0)), np.zeros((0, 0))
 
 
 @overload(slab_tables)

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import linalg
 
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import StepTooLargeError
-from pavedyn.integrators import kernels
+from pavedyn.integrators.tables import slab_tables
 from pavedyn.text import plural
 
 
@@ -22,7 +21,8 @@ def vehicle_eigenvalues(system: CoupledSystem) -> NDArray[np.complex128]:
     viscous damping f/ḋc (MODEL.md §1), the stiffest case for an explicit integrator."""
     if system.vehicle.n_dof == 0:
         return np.zeros(0, dtype=complex)
-    return np.asarray(linalg.eigvals(_vehicle_matrix(system, include_friction=True)), dtype=complex)
+    # numpy's eigvals (LAPACK geev, as scipy's): checking a step (`pavedyn validate`) needs no scipy
+    return np.asarray(np.linalg.eigvals(_vehicle_matrix(system, include_friction=True)), dtype=complex)
 
 
 def _vehicle_matrix(system: CoupledSystem, include_friction: bool) -> NDArray[np.float64]:
@@ -46,7 +46,7 @@ def slab_eigenvalues(system: CoupledSystem) -> NDArray[np.complex128]:
     the table's largest φ_k² for a tabulated one."""
     slab = system.slab_arrays
     omega2, inv_mass, damp = slab[2], slab[3], slab[4]
-    phi_tab, _ = kernels.slab_tables(slab)
+    phi_tab, _ = slab_tables(slab)
     crest = (phi_tab**2).max(axis=1)[:, None] if phi_tab.shape[1] > 0 else 1.0
     v = system.vehicle
     tyres = v.tyre_of_axle[v.tyre_of_axle >= 0]
@@ -92,13 +92,13 @@ def rk4_step_limit(eigenvalues: NDArray[np.complex128]) -> float:
 def _vehicle_mode(system: CoupledSystem, lam: complex) -> str:
     """Which vehicle dof and member dominate the eigenvalue ``lam`` of :func:`vehicle_eigenvalues`."""
     v = system.vehicle
-    values, vectors = linalg.eig(_vehicle_matrix(system, include_friction=True))
+    values, vectors = np.linalg.eig(_vehicle_matrix(system, include_friction=True))
     shape = vectors[: v.n_dof, int(np.argmin(np.abs(values - lam)))]
     dof = v.model.dofs[int(np.argmax(np.abs(shape)))].name
     kind = "oscillating" if abs(lam.imag) > abs(lam.real) else "overdamped"
     # The friction band sets the limit if the vehicle without it allows a clearly larger step.
     limit_with = rk4_step_limit(np.asarray([lam]))
-    without = linalg.eigvals(_vehicle_matrix(system, include_friction=False))
+    without = np.linalg.eigvals(_vehicle_matrix(system, include_friction=False))
     limit_without = rk4_step_limit(np.asarray(without, dtype=complex))
     friction = bool(np.any(v.friction > 0.0)) and limit_without > 1.5 * limit_with
     why = "; the friction band (f2/ḋc as viscous damping) sets it" if friction else ""

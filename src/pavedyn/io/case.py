@@ -23,7 +23,6 @@ import re
 import tomllib
 from dataclasses import dataclass
 from functools import cache
-from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal
 
@@ -31,10 +30,12 @@ from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, Validatio
 
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import InputError
+from pavedyn.io.names import clashing_names, name_problem
+from pavedyn.io.presets import Preset as Preset  # re-exported: the case module's public names
+from pavedyn.io.presets import _presets, bundled_cases
+from pavedyn.io.presets import presets as presets
 from pavedyn.slab import Foundation, Plate, make_basis
 from pavedyn.slab.loads import contact_patch
-from pavedyn.slab.static import MAX_STATIC_FUNCTIONS
-from pavedyn.stresses import StressOptions
 from pavedyn.study import KMH, StudySpec, Variant, speeds_range
 from pavedyn.text import plural
 from pavedyn.vehicles import (
@@ -50,6 +51,7 @@ if TYPE_CHECKING:
     from concurrent.futures import Executor
 
     from pavedyn.results import StudyResult
+    from pavedyn.stresses import StressOptions  # scipy.linalg: imported when a case has stresses
     from pavedyn.study import ProgressCallback
 
 SECTIONS = ("vehicle", "slab", "foundation", "study", "output")
@@ -475,56 +477,7 @@ class CaseError(InputError):
 
 
 # ---------------------------------------------------------------------------------------------------
-# Presets
-
-
-@dataclass(frozen=True)
-class Preset:
-    """A bundled set of values for one section, with where each value comes from."""
-
-    section: str
-    name: str
-    description: str
-    source: str
-    values: dict[str, Any]
-    status: dict[str, str]
-    rationale: dict[str, str]
-
-
-def _read_package_toml(name: str) -> dict[str, Any]:
-    return tomllib.loads(resources.files("pavedyn.data").joinpath(name).read_text(encoding="utf-8"))
-
-
-@cache
-def _presets() -> dict[tuple[str, str], Preset]:
-    out: dict[tuple[str, str], Preset] = {}
-    for section, entries in _read_package_toml("presets.toml").items():
-        for name, body in entries.items():
-            out[(section, name)] = Preset(
-                section=section,
-                name=name,
-                description=body.get("description", ""),
-                source=body.get("source", ""),
-                values=dict(body["values"]),
-                status=dict(body.get("status", {})),
-                rationale=dict(body.get("rationale", {})),
-            )
-    return out
-
-
-def presets() -> dict[tuple[str, str], Preset]:
-    """All bundled presets, by (section, name)."""
-    return dict(_presets())
-
-
-def bundled_cases() -> dict[str, str]:
-    """Names of the bundled cases and their TOML text."""
-    folder = resources.files("pavedyn.data").joinpath("cases")
-    return {
-        p.name.removesuffix(".toml"): p.read_text(encoding="utf-8")
-        for p in folder.iterdir()
-        if p.name.endswith(".toml")
-    }
+# Presets: in pavedyn.io.presets (no pydantic, no numpy: `pavedyn presets` starts fast)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -583,6 +536,8 @@ class Case:
         out = self.model.output
         if not (out.stresses or out.probes):
             return None
+        from pavedyn.stresses import StressOptions
+
         probes = tuple((float(p[0]), float(p[1])) for p in out.probes)
         patch = None if out.contact_patch is None else (out.contact_patch[0], out.contact_patch[1])
         size = None if out.static_functions is None else (out.static_functions[0], out.static_functions[1])
@@ -1060,12 +1015,14 @@ def _cross_checks(data: dict[str, Any]) -> list[str]:
         and isinstance(size, list)
         and len(size) == 2
         and all(isinstance(v, int) and not isinstance(v, bool) for v in size)
-        and size[0] * size[1] > MAX_STATIC_FUNCTIONS
     ):
-        problems.append(
-            f"output.static_functions = {size!r}: {size[0] * size[1]} functions; with free edges at most "
-            f"{MAX_STATIC_FUNCTIONS} (a dense Cholesky factorisation)"
-        )
+        from pavedyn.slab.static import MAX_STATIC_FUNCTIONS  # scipy, needed by free edges anyway
+
+        if size[0] * size[1] > MAX_STATIC_FUNCTIONS:
+            problems.append(
+                f"output.static_functions = {size!r}: {size[0] * size[1]} functions; with free edges at "
+                f"most {MAX_STATIC_FUNCTIONS} (a dense Cholesky factorisation)"
+            )
 
     model = vehicle.get("model")
     if model == "moving_force":
@@ -1111,6 +1068,8 @@ def _cross_checks(data: dict[str, Any]) -> list[str]:
             if isinstance(name, str):
                 if name in seen:
                     problems.append(f"study.variants[{i}].name = {name!r}: duplicate variant name")
+                elif name and (why := name_problem(name)) is not None:
+                    problems.append(f"study.variants[{i}].name = {name!r}: {why}")
                 seen.add(name)
             r0 = v.get("r0")
             if cls is not None and isinstance(r0, list) and len(r0) != len(cls.dof_names):
@@ -1120,6 +1079,12 @@ def _cross_checks(data: dict[str, Any]) -> list[str]:
                     f"{'entry' if len(r0) == 1 else 'entries'}, the vehicle {model!r} has "
                     f"{len(cls.dof_names)} dofs ({dofs})"
                 )
+        names = [str(v.get("name", "")) if isinstance(v, dict) else "" for v in variants]
+        for i, name, other in clashing_names(names):
+            problems.append(
+                f"study.variants[{i}].name = {name!r}: differs from {other!r} only in case "
+                "(their files would be one on a case-insensitive file system)"
+            )
     modes = slab.get("modes")
     if isinstance(modes, list) and len(modes) == 2 and all(_real({"m": m}, "m") for m in modes):
         if modes[0] * modes[1] > MAX_MODES:
