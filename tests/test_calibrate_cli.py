@@ -223,3 +223,23 @@ def test_max_studies_bounds_the_whole_calibration(tmp_path: Path, monkeypatch) -
     res = runner.invoke(main, [*args, "--out", str(tmp_path / "o2"), "--max-studies", "3"])  # type: ignore[attr-defined]
     assert res.exit_code == 2, res.output
     assert "max_studies = 3" in res.output and "so 4" in res.output
+
+
+def test_overwrite_replaces_an_earlier_calibration_but_no_other_directory(tmp_path: Path) -> None:
+    """A calibration directory is pavedyn's (it holds run.json), so --overwrite replaces it; a directory
+    of the user's is refused even with --overwrite, its files untouched (exit 2)."""
+    out, runner, _ = _calibrate(tmp_path, "--starts", "1", "--max-nfev", "2")
+    assert (out / "run.json").is_file()
+    args = ["calibrate", str(tmp_path / "two.toml"), "--targets", str(tmp_path / "targets.toml")]
+    again = runner.invoke(main, [*args, "--out", str(out), "--starts", "1", "--max-nfev", "2"])
+    assert again.exit_code == 2 and "--overwrite" in again.output
+    again = runner.invoke(main, [*args, "--out", str(out), "--starts", "1", "--max-nfev", "2", "--overwrite"])
+    assert again.exit_code == 0, again.output
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep me", encoding="utf-8")
+    refused = runner.invoke(
+        main, [*args, "--out", str(mine), "--starts", "1", "--max-nfev", "2", "--overwrite"]
+    )
+    assert refused.exit_code == 2, refused.output
+    assert (mine / "notes.txt").read_text(encoding="utf-8") == "keep me"

@@ -29,6 +29,7 @@ from pavedyn.calibration.fit import CalibrationResult, StartResult
 from pavedyn.calibration.problem import set_case_value
 from pavedyn.errors import ComputationError, InputError
 from pavedyn.io.case import parse_case
+from pavedyn.text import plural
 
 CASE_FILE = "case.calibrated.toml"
 DIGITS = 5
@@ -114,10 +115,12 @@ def write_calibration(
 ) -> None:
     """Write the outcome of an identification into ``out_dir``, all files at once when every one is
     complete (refused if the directory is not empty unless ``overwrite``)."""
-    from pavedyn.io.output import staged_directory
+    from pavedyn.io.output import run_metadata, staged_directory, write_json
 
     case_text = calibrated_case(result, command)
     with staged_directory(Path(out_dir), overwrite) as tmp:
+        # run.json marks the directory as pavedyn's, so that --overwrite may replace it later
+        write_json(run_metadata(command, {"total": elapsed_s}, {"studies": result.studies}), tmp / "run.json")
         (tmp / CASE_FILE).write_text(case_text, encoding="utf-8")
         (tmp / "identified.toml").write_text(_identified_toml(result, command), encoding="utf-8")
         _csv(tmp / "targets.csv", target_rows(result))
@@ -244,14 +247,10 @@ def _std_text(result: CalibrationResult, i: int) -> str:
     return f"±{std_z * float(space.span()[i]):.4g} ({100 * std_z:.3g} % of the bounds' width)"
 
 
-def _count(n: int, noun: str) -> str:
-    return f"{n} {noun}" if n == 1 else f"{n} {noun.replace('study', 'studie')}s"
-
-
 def _stage_text(s: StartResult) -> str:
     return (
         f"{s.label}: largest target residual {100 * s.max_rel:.3g} %, cost {s.cost:.4g}, "
-        f"{_count(s.nfev, 'residual evaluation')}, {_count(s.studies, 'study')} ({s.message.rstrip('.')})"
+        f"{plural(s.nfev, 'residual evaluation')}, {plural(s.studies, 'study')} ({s.message.rstrip('.')})"
     )
 
 
