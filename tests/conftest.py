@@ -72,7 +72,7 @@ def rk4_observed_at(
     from pavedyn.integrators.passage import _stat_reference
 
     sched = system.schedule(speed)
-    t, w, _, _, _, _, status = kernels.passage_rk4(
+    t, w, _, _, _, _, _, status = kernels.passage_rk4(
         system.initial_state(r0),
         sched.breaks,
         np.ascontiguousarray(sched.on_slab),

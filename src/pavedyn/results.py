@@ -1,8 +1,8 @@
 """Results of passages and studies: summary values, decimated time histories, tables.
 
 Conventions at this edge (MODEL.md §4): deflection downwards positive, in mm; contact forces F_j with the
-paper's sign (compression negative), in kN; ``dF<j>_kN`` = max F_j − min F_j over the whole passage;
-``stdF<j>_kN`` = time-weighted standard deviation of F_j over the passage; ``dlc<j>`` = std(F_j)/G_j.
+paper's sign (compression negative), in kN; wheel loads P_j = −F_j, downwards positive. Every summary
+column is documented once, in ``docs/case-files.md`` ("Columns of summary.csv").
 """
 
 from __future__ import annotations
@@ -33,7 +33,8 @@ def time_weights(t: NDArray[np.float64], segment: NDArray[np.int64]) -> NDArray[
 
 
 def summarise(raw: RawPassage, G: NDArray[np.float64], axle_ids: Sequence[int]) -> dict[str, float]:
-    """Summary values of one passage, extremes taken over every observation (every integration step)."""
+    """Summary values of one passage, extremes taken over every observation (every integration step
+    as :mod:`pavedyn.study` integrates); names, units and definitions in ``docs/case-files.md``."""
     F = -raw.P
     wts = time_weights(raw.t, raw.segment)
     total = wts.sum()
@@ -46,9 +47,15 @@ def summarise(raw: RawPassage, G: NDArray[np.float64], axle_ids: Sequence[int]) 
         out[f"dF{axle}_kN"] = float((F[:, j].max() - F[:, j].min()) * 1e-3)
     out["t_w_max_s"] = float(raw.t[i_max])
     out["w_min_mm"] = float(raw.w_mid.min() * 1e3)
+    if raw.w_wheel is not None:
+        on = raw.schedule.on_slab[raw.segment] != 0.0
+        out["w_wheel_max_mm"] = float(raw.w_wheel[on].max() * 1e3) if on.any() else float("nan")
     for j, axle in enumerate(axle_ids):
         out[f"Fmax{axle}_kN"] = float(F[:, j].max() * 1e-3)
         out[f"Fmin{axle}_kN"] = float(F[:, j].min() * 1e-3)
+        peak = float(raw.P[:, j].max())
+        out[f"P_peak{axle}_kN"] = peak * 1e-3
+        out[f"P_peak{axle}_G"] = float(peak / G[j]) if G[j] != 0 else float("nan")
         out[f"stdF{axle}_kN"] = float(std[j] * 1e-3)
         out[f"dlc{axle}"] = float(std[j] / G[j]) if G[j] != 0 else float("nan")
     out["duration_s"] = float(raw.t[-1])

@@ -27,6 +27,7 @@ from pavedyn.integrators import (
 )
 from pavedyn.quasistatic import quasi_static_passage, static_modal_response
 from pavedyn.results import PassageResult, StudyResult
+from pavedyn.slab.deflection import PeakDeflection, peak_deflection
 from pavedyn.stresses import StressModel, StressOptions, passage_stresses, stress_model
 
 KMH = 1.0 / 3.6
@@ -109,36 +110,20 @@ def run_passage(
     speed_kmh: float,
     stresses: StressModel | None = None,
 ) -> PassageResult:
-    """One passage; raises :class:`NumericalBlowUpError` if the state stops being finite.
+    """One passage; raises :class:`NumericalBlowUpError` if a state stops being finite or leaves the
+    physically possible range (:func:`_check_states`).
 
+    One integration gives everything published: the observations at every step (extremes, time
+    histories) and the modal states every ``output_dt`` (the slab's largest deflection, stresses).
     With ``spec.stresses``, ``stresses`` is the system's :class:`~pavedyn.stresses.StressModel`
     (:func:`system_stress_model`); built here if None, which costs a few seconds per call.
     """
     speed = speed_kmh * KMH
-    if spec.integrator == "rk4":
-        raw = integrate_rk4(system, speed, variant.r0, spec.dt)
-    elif spec.integrator == "modal":
-        raw = integrate_modal(system, speed, variant.r0, spec.dt)
-    else:
-        raw = integrate_ivp(
-            system,
-            speed,
-            variant.r0,
-            spec.dt,
-            method=spec.ivp_method,  # type: ignore[arg-type]
-            rtol=spec.rtol,
-            atol=spec.atol,
-            max_step=spec.max_step,
-        )
-    if raw.failed_at is not None or not (np.all(np.isfinite(raw.w_mid)) and np.all(np.isfinite(raw.P))):
-        t_fail = float(raw.t[raw.failed_at]) if raw.failed_at is not None else float("nan")
-        raise NumericalBlowUpError(
-            f"passage diverged (non-finite state) at t = {t_fail:.4g} s: variant {variant.name!r}, "
-            f"speed {speed_kmh:g} km/h; reduce the time step or check the parameters",
-            speed_kmh=speed_kmh,
-            variant=variant.name,
-            time=t_fail,
-        )
+    raw = _integrate(system, spec, variant, speed)
+    on_grid = raw.at_q()
+    assert on_grid.q is not None
+    peak = peak_deflection(system.basis, on_grid.q)
+    _check_states(system, raw, on_grid, peak, variant, speed_kmh)
     result = PassageResult.from_raw(
         raw,
         variant=variant.name,
@@ -147,6 +132,7 @@ def run_passage(
         axle_ids=system.vehicle.axle_ids,
         output_dt=spec.output_dt,
     )
+    result.summary["w_slab_max_mm"] = peak.w * 1e3
     overflow = [k for k, v in result.summary.items() if np.isinf(v)]
     if overflow:
         raise NumericalBlowUpError(
@@ -159,7 +145,7 @@ def run_passage(
     if spec.stresses is not None and stresses is None:
         stresses = system_stress_model(system, spec.stresses)
     if stresses is not None:
-        result.summary.update(_stresses(system, spec, stresses, variant, speed))
+        result.summary.update(_stresses(system, stresses, on_grid))
     if spec.quasi_static:
         qs = quasi_static_passage(system, speed, spec.dt)
         w_qs = float(qs.w_mid.max())
@@ -172,6 +158,77 @@ def run_passage(
     return result
 
 
+def _integrate(system: CoupledSystem, spec: StudySpec, variant: Variant, speed: float) -> RawPassage:
+    """The passage at ``speed`` [m/s] by the study's integrator: observations at every step, modal
+    states every ``output_dt``."""
+    if spec.integrator == "rk4":
+        return integrate_rk4(system, speed, variant.r0, spec.dt, store_q=True, q_dt_out=spec.output_dt)
+    if spec.integrator == "modal":
+        return integrate_modal(system, speed, variant.r0, spec.dt, store_q=True, q_dt_out=spec.output_dt)
+    return integrate_ivp(
+        system,
+        speed,
+        variant.r0,
+        spec.dt,
+        method=spec.ivp_method,  # type: ignore[arg-type]
+        rtol=spec.rtol,
+        atol=spec.atol,
+        max_step=spec.max_step,
+        store_q=True,
+        q_dt_out=spec.output_dt,
+    )
+
+
+LOAD_BOUND = 10.0
+"""Largest physically possible wheel load, in vehicle weights: a larger one needs the whole vehicle
+to decelerate upwards at 9 g, no road crossing does."""
+
+COORDINATE_BOUND = 1.0
+"""Largest physically possible excursion of a vehicle coordinate from static equilibrium [m or rad]:
+the vehicle models are linear, for small excursions (suspension travel is a few centimetres)."""
+
+
+def _check_states(
+    system: CoupledSystem,
+    raw: RawPassage,
+    on_grid: RawPassage,
+    peak: PeakDeflection,
+    variant: Variant,
+    speed_kmh: float,
+) -> None:
+    """Refuse a passage whose integration diverged: every state that a published value comes from
+    (the observations at every step, the modal states every ``output_dt``) must be finite and
+    physical: slab deflections (mid-slab, under the wheels, the bound of :class:`PeakDeflection`
+    over the slab) within the slab's thickness h (Kirchhoff plate theory is for deflections small
+    against h), wheel loads within :data:`LOAD_BOUND` vehicle weights, vehicle coordinates within
+    :data:`COORDINATE_BOUND`."""
+    h = system.basis.plate.h
+    weight = float(np.sum(system.vehicle.G))
+    assert raw.w_wheel is not None and on_grid.q is not None
+    bad = ~np.isfinite(raw.w_mid) | (np.abs(raw.w_mid) > h)
+    bad |= np.any(~np.isfinite(raw.w_wheel) | (np.abs(raw.w_wheel) > h), axis=1)
+    bad |= np.any(~np.isfinite(raw.P) | (np.abs(raw.P) > LOAD_BOUND * weight), axis=1)
+    bad |= np.any(~np.isfinite(raw.r) | (np.abs(raw.r) > COORDINATE_BOUND), axis=1)
+    q_bad = np.any(~np.isfinite(on_grid.q), axis=1)
+    if raw.failed_at is not None:
+        t_fail = float(raw.t[raw.failed_at])
+    elif bad.any():
+        t_fail = float(raw.t[np.argmax(bad)])
+    elif q_bad.any() or not peak.bound <= h:
+        t_fail = float(on_grid.t[np.argmax(q_bad)]) if q_bad.any() else float("nan")
+    else:
+        return
+    raise NumericalBlowUpError(
+        f"passage diverged (a non-finite or unphysical state: deflection beyond the slab's thickness "
+        f"{h:g} m, a wheel load beyond {LOAD_BOUND:g} vehicle weights or a vehicle coordinate beyond "
+        f"{COORDINATE_BOUND:g}) at t = {t_fail:.4g} s: variant {variant.name!r}, speed {speed_kmh:g} km/h; "
+        "reduce the time step or check the parameters",
+        speed_kmh=speed_kmh,
+        variant=variant.name,
+        time=t_fail,
+    )
+
+
 def system_stress_model(system: CoupledSystem, options: StressOptions) -> StressModel:
     """The stress model (static reference and influence tables) of the system's passages."""
     v = system.vehicle
@@ -181,16 +238,9 @@ def system_stress_model(system: CoupledSystem, options: StressOptions) -> Stress
     return stress_model(system.basis, system.paths, v.offsets, v.G, options, spread=spread)
 
 
-def _stresses(
-    system: CoupledSystem, spec: StudySpec, model: StressModel, variant: Variant, speed: float
-) -> dict[str, float]:
-    """Stress summary of a passage from its modal states every ``output_dt``.
-
-    The passage is integrated a second time, storing q at that interval: the summary's extremes come
-    from every step of the first run, and storing q at every step would cost n_steps × n_modes.
-    """
-    integrate = integrate_modal if spec.integrator == "modal" else integrate_rk4
-    raw = integrate(system, speed, variant.r0, spec.dt, dt_out=spec.output_dt, store_q=True)
+def _stresses(system: CoupledSystem, model: StressModel, raw: RawPassage) -> dict[str, float]:
+    """Stress summary of a passage from its modal states every ``output_dt`` (``raw``: the passage
+    observed where q was stored, :meth:`RawPassage.at_q`)."""
     assert raw.q is not None
     x = raw.schedule.positions(raw.t, system.vehicle.offsets)
     return passage_stresses(model, raw.q, raw.P, x, static_modal_response(system, raw.P, x))

@@ -496,11 +496,13 @@ def accumulate(stat, i, f, ref, weight):
 
 @_jit
 def observation_buffers(seg_steps, obs_every, n_axles, n_dof):
-    """(t, w_mid, P, r, segment) arrays for the observations of a passage (:func:`n_observations`)."""
+    """(t, w_mid, P, w_wheel, r, segment) arrays for the observations of a passage
+    (:func:`n_observations`)."""
     n_obs = n_observations(seg_steps, obs_every)
     return (
         np.empty(n_obs),
         np.empty(n_obs),
+        np.empty((n_obs, n_axles)),
         np.empty((n_obs, n_axles)),
         np.empty((n_obs, n_dof)),
         np.empty(n_obs, dtype=np.int64),
@@ -508,13 +510,15 @@ def observation_buffers(seg_steps, obs_every, n_axles, n_dof):
 
 
 @jit_borrow
-def store_observation(iobs, t, w, P, y, sgi, t_out, w_out, P_out, r_out, seg_out):
-    """Observation ``iobs``: time ``t``, mid-slab deflection ``w``, axle loads ``P``, the vehicle's
-    coordinates ``y[:n_dof]`` and the segment ``sgi``."""
+def store_observation(iobs, t, w, P, u, y, sgi, t_out, w_out, P_out, wu_out, r_out, seg_out):
+    """Observation ``iobs``: time ``t``, mid-slab deflection ``w``, axle loads ``P``, the deflection
+    under each axle −u (``u`` the road under the axles that the step's loads came from, 0 on rigid
+    ground), the vehicle's coordinates ``y[:n_dof]`` and the segment ``sgi``."""
     t_out[iobs] = t
     w_out[iobs] = w
     for j in range(P.size):
         P_out[iobs, j] = P[j]
+        wu_out[iobs, j] = -u[j]
     for l in range(r_out.shape[1]):  # noqa: E741
         r_out[iobs, l] = y[l]
     seg_out[iobs] = sgi
@@ -531,7 +535,21 @@ def new_stats(n_quantities):
 
 @_jit
 def passage_rk4(
-    y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, friction_tanh, obs_every, ref, q_out=None
+    y0,
+    breaks,
+    seg_eps,
+    seg_steps,
+    v,
+    veh,
+    slab,
+    Xmid,
+    Ymid,
+    friction_tanh,
+    obs_every,
+    ref,
+    q_out=None,
+    q_every=1,
+    q_at=None,
 ):
     """Fixed-step RK4 over the segments ``[breaks[s], breaks[s+1]]`` with ``seg_steps[s]`` steps each.
 
@@ -543,10 +561,13 @@ def passage_rk4(
     ``ref`` holds the reference subtracted in the sums, one per row); every ``obs_every``-th grid point
     and the segment ends are stored as observations.
 
-    Returns (t, w_mid, P, r, segment, stat, status): ``status`` is -1 on success, else the index of
+    Returns (t, w_mid, P, w_wheel, r, segment, stat, status): ``w_wheel`` (n_obs, n_axles) the
+    deflection [m] under each axle (0 off the slab); ``status`` is -1 on success, else the index of
     the stored observation at which the state stopped being finite (the last one stored). With
-    ``q_out`` (shape (n_observations, n_modes)) the modal coordinates q of every observation are
-    written into it.
+    ``q_out`` (shape (n_observations(seg_steps, q_every), n_modes)) the modal coordinates q of every
+    ``q_every``-th grid point and of the segment ends are written into it, and into ``q_at`` (int64,
+    same length, filled with -1 beforehand) the index of the observation each was taken at;
+    ``q_every`` must be a multiple of ``obs_every``.
     """
     fv, iv = veh
     kx, Yc, omega2, inv_mass, damp = slab[0], slab[1], slab[2], slab[3], slab[4]
@@ -558,7 +579,7 @@ def passage_rk4(
     M = kx.size
     ny = y0.size
     o_q = 2 * n
-    t_out, w_out, P_out, r_out, seg_out = observation_buffers(seg_steps, obs_every, na, n)
+    t_out, w_out, P_out, wu_out, r_out, seg_out = observation_buffers(seg_steps, obs_every, na, n)
     stat = new_stats(na + 1)
 
     y = y0.copy()
@@ -584,6 +605,7 @@ def passage_rk4(
     sch = np.empty((na, 2))
     sc1 = np.empty((na, 2))
     iobs = 0
+    iq = 0
     for sgi in range(seg_steps.size):
         eps = seg_eps[sgi].copy()
         t0 = breaks[sgi]
@@ -614,12 +636,15 @@ def passage_rk4(
             for j in range(na):
                 accumulate(stat, j + 1, P[j], ref[j + 1], weight)
             if i % obs_every == 0 or i == ns or not finite:
-                store_observation(iobs, t, w, P, y, sgi, t_out, w_out, P_out, r_out, seg_out)
+                store_observation(iobs, t, w, P, u, y, sgi, t_out, w_out, P_out, wu_out, r_out, seg_out)
                 if q_out is not None:
-                    for l in range(q_out.shape[1]):  # noqa: E741
-                        q_out[iobs, l] = y[o_q + l]
+                    if i % q_every == 0 or i == ns or not finite:
+                        for l in range(q_out.shape[1]):  # noqa: E741
+                            q_out[iq, l] = y[o_q + l]
+                        q_at[iq] = iobs
+                        iq += 1
                 if not finite:
-                    return t_out, w_out, P_out, r_out, seg_out, stat, iobs
+                    return t_out, w_out, P_out, wu_out, r_out, seg_out, stat, iobs
                 iobs += 1
             if i == ns:
                 break
@@ -631,7 +656,7 @@ def passage_rk4(
                 y, yt, k1, k2, k3, k4, h, Xh, dXh, X1, dX1, eps, v, fv, iv, Yc, omega2, inv_mass, damp,
                 friction_tanh, Pt, A, Ad, u, ud, s,
             )  # fmt: skip
-    return t_out, w_out, P_out, r_out, seg_out, stat, -1
+    return t_out, w_out, P_out, wu_out, r_out, seg_out, stat, -1
 
 
 @_jit
@@ -696,7 +721,8 @@ def passage_rk4_plain(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, 
 
 @_jit
 def observe(ts, Y, eps, v, veh, slab, Xmid, Ymid, friction_tanh):
-    """Mid-slab deflection and axle loads at the states ``Y[:, i]`` (shape (ny, n_t)) at times ``ts``."""
+    """Mid-slab deflection, axle loads and the deflection under each axle (0 off the slab) at the
+    states ``Y[:, i]`` (shape (ny, n_t)) at times ``ts``."""
     iv = veh[1]
     n = iv[0]
     nm = iv[1]
@@ -706,9 +732,11 @@ def observe(ts, Y, eps, v, veh, slab, Xmid, Ymid, friction_tanh):
     nt = ts.size
     w_out = np.empty(nt)
     P_out = np.empty((nt, na))
+    wu_out = np.empty((nt, na))
     dy = np.empty(ny)
     P = np.empty(na)
     ws = np.zeros(scratch_size(na, nm, M))
+    u = ws[2 * na * M : 2 * na * M + na]  # where rhs leaves the road under the axles
     y = np.empty(ny)
     for i in range(nt):
         for l in range(ny):  # noqa: E741
@@ -717,4 +745,5 @@ def observe(ts, Y, eps, v, veh, slab, Xmid, Ymid, friction_tanh):
         w_out[i] = _mid_deflection(y, 2 * n, Xmid, Ymid)
         for j in range(na):
             P_out[i, j] = P[j]
-    return w_out, P_out
+            wu_out[i, j] = -u[j]
+    return w_out, P_out, wu_out

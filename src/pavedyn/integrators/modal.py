@@ -286,15 +286,17 @@ def passage_modal(
     tol,
     max_iter,
     q_out=None,
+    q_every=1,
+    q_at=None,
 ):
     """One passage by exact modal propagation (module docstring); arguments as
     :func:`pavedyn.integrators.kernels.passage_rk4`, plus the wheel path's y-factors ``Y`` (N,), the
     per-segment coefficients of :func:`segment_coefficients` (``coefs`` (n_seg, M, N, N_COEF),
-    ``contacts`` (n_seg, 4, 3, M)), the iteration's tolerance ``tol`` [N] and ``max_iter``; with
-    ``q_out`` (n_observations, M·N) the modal coordinates q (row-major (M, N)) of every observation.
+    ``contacts`` (n_seg, 4, 3, M)), the iteration's tolerance ``tol`` [N] and ``max_iter``; ``q_out``,
+    ``q_every``, ``q_at`` as there (q row-major (M, N)).
 
-    Returns (t, w_mid, P, r, segment, stat, status, iterations): ``iterations`` = [total, max per step,
-    steps that hit ``max_iter``].
+    Returns (t, w_mid, P, w_wheel, r, segment, stat, status, iterations): ``iterations`` = [total, max
+    per step, steps that hit ``max_iter``].
     """
     fv, iv = veh
     n = iv[0]
@@ -304,7 +306,7 @@ def passage_modal(
     M = kx.size
     N = Y.size
     o_q = 2 * n
-    t_out, w_out, P_out, r_out, seg_out = observation_buffers(seg_steps, obs_every, na, n)
+    t_out, w_out, P_out, wu_out, r_out, seg_out = observation_buffers(seg_steps, obs_every, na, n)
     stat = new_stats(na + 1)
     iters = np.zeros(3, dtype=np.int64)
 
@@ -352,6 +354,7 @@ def passage_modal(
     sch = np.empty((na, 2))
     sc1 = np.empty((na, 2))
     iobs = 0
+    iq = 0
     for sgi in range(seg_steps.size):
         eps = seg_eps[sgi].copy()
         cf = coefs[sgi]
@@ -389,13 +392,16 @@ def passage_modal(
             for j in range(na):
                 accumulate(stat, j + 1, P0[j], ref[j + 1], weight)
             if i % obs_every == 0 or i == ns or not finite:
-                store_observation(iobs, t, w, P0, yv, sgi, t_out, w_out, P_out, r_out, seg_out)
+                store_observation(iobs, t, w, P0, u0, yv, sgi, t_out, w_out, P_out, wu_out, r_out, seg_out)
                 if q_out is not None:
-                    for m in range(M):
-                        for nn in range(N):
-                            q_out[iobs, m * N + nn] = q[m, nn]
+                    if i % q_every == 0 or i == ns or not finite:
+                        for m in range(M):
+                            for nn in range(N):
+                                q_out[iq, m * N + nn] = q[m, nn]
+                        q_at[iq] = iobs
+                        iq += 1
                 if not finite:
-                    return t_out, w_out, P_out, r_out, seg_out, stat, iobs, iters
+                    return t_out, w_out, P_out, wu_out, r_out, seg_out, stat, iobs, iters
                 iobs += 1
             if i == ns:
                 break
@@ -465,4 +471,4 @@ def passage_modal(
                 yv[l] = y1[l]
             for j in range(na):
                 Pprev[j] = P0[j]
-    return t_out, w_out, P_out, r_out, seg_out, stat, -1, iters
+    return t_out, w_out, P_out, wu_out, r_out, seg_out, stat, -1, iters

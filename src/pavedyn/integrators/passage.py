@@ -110,9 +110,13 @@ class RawPassage:
             observations are decimated (``dt_out``).
         iterations: for :func:`integrate_modal`, the coupling iterations (total, most in one step,
             steps that reached ``max_iter``); None for the other integrators.
-        q: modal coordinates q at each observation [m per unit mode shape], shape (n, n_modes),
-            modes in the order of the slab arrays (row-major (M, N) for the sine basis); only with
-            ``store_q=True``, else None.
+        q: modal coordinates q [m per unit mode shape] at the observations ``q_index``, shape
+            (n_q, n_modes), modes in the order of the slab arrays (row-major (M, N) for the sine
+            basis); only with ``store_q=True``, else None.
+        w_wheel: deflection under each axle [m], downwards positive, shape (n, n_axles): the one the
+            integrator's contact saw (with a contact patch its mean over the patch), 0 while the
+            axle is off the slab; None where not computed (the quasi-static passage).
+        q_index: the observation each row of ``q`` belongs to, shape (n_q,) (with ``store_q``).
     """
 
     t: NDArray[np.float64]
@@ -125,6 +129,26 @@ class RawPassage:
     stats: PassageStats | None = None
     iterations: tuple[int, int, int] | None = None
     q: NDArray[np.float64] | None = None
+    w_wheel: NDArray[np.float64] | None = None
+    q_index: NDArray[np.int64] | None = None
+
+    def at_q(self) -> RawPassage:
+        """The observations at which q was stored (``q_index``), with q: a passage observed on that
+        coarser grid. Its ``stats`` still cover every integration step."""
+        if self.q is None or self.q_index is None:
+            raise ValueError("the passage was integrated without store_q")
+        i = self.q_index
+        wheel = None if self.w_wheel is None else self.w_wheel[i]
+        return replace(
+            self,
+            t=self.t[i],
+            w_mid=self.w_mid[i],
+            P=self.P[i],
+            r=self.r[i],
+            segment=self.segment[i],
+            w_wheel=wheel,
+            q_index=np.arange(i.size, dtype=np.int64),
+        )
 
 
 def _obs_every(dt: float, dt_out: float | None) -> int:
@@ -134,6 +158,14 @@ def _obs_every(dt: float, dt_out: float | None) -> int:
     if not dt_out > 0.0:
         raise ValueError(f"dt_out must be positive or None, got {dt_out!r}")
     return max(1, int(np.floor(dt_out / dt * (1.0 + 1e-12))))
+
+
+def _q_every(dt: float, obs_every: int, q_dt_out: float | None) -> int:
+    """Grid points between stored modal states: every ``floor(q_dt_out/dt)`` rounded down to a
+    multiple of the observations' interval (every observation for None)."""
+    if q_dt_out is None:
+        return obs_every
+    return max(1, _obs_every(dt, q_dt_out) // obs_every) * obs_every
 
 
 def _stat_reference(system: CoupledSystem) -> NDArray[np.float64]:
@@ -149,6 +181,7 @@ def integrate_rk4(
     *,
     dt_out: float | None = None,
     store_q: bool = False,
+    q_dt_out: float | None = None,
     specialise: bool = True,
 ) -> RawPassage:
     """One passage at ``speed`` [m/s] by fixed-step RK4 with steps of at most ``dt`` [s]; each
@@ -156,12 +189,14 @@ def integrate_rk4(
 
     ``dt_out`` [s]: store an observation every ``floor(dt_out/dt)`` steps and at both ends of each
     segment (None: every step). ``stats`` always covers every step. ``store_q``: also keep the
-    modal coordinates of every observation (``RawPassage.q``). ``specialise``: use the kernel
+    modal coordinates (``RawPassage.q``) of every observation, or with ``q_dt_out`` [s] of the
+    observations every ``floor(q_dt_out/dt)`` steps (rounded down to a multiple of the observations'
+    interval) and at both ends of each segment, the same integration. ``specialise``: use the kernel
     generated for this vehicle's structure and basis size (:mod:`pavedyn.integrators.specialised`;
     compiled once per structure and machine), else the generic one; both give the same numbers.
     """
-    run = _Setup.of(system, speed, dt, dt_out, store_q, "rk4", specialise)
-    t, w, P, r, seg, stat, status = run.kernel(
+    run = _Setup.of(system, speed, dt, dt_out, store_q, q_dt_out, "rk4", specialise)
+    t, w, P, wu, r, seg, stat, status = run.kernel(
         system.initial_state(r0),
         run.sched.breaks,
         np.ascontiguousarray(run.sched.on_slab),
@@ -174,8 +209,10 @@ def integrate_rk4(
         run.obs_every,
         run.ref,
         run.q,
+        run.q_every,
+        run.q_at,
     )
-    return _raw(t, w, P, r, seg, stat, status, run.ref, run.sched, run.q)
+    return _raw(t, w, P, wu, r, seg, stat, status, run, run.sched)
 
 
 @dataclass(frozen=True)
@@ -187,6 +224,8 @@ class _Setup:
     obs_every: int
     ref: NDArray[np.float64]
     q: NDArray[np.float64] | None
+    q_every: int
+    q_at: NDArray[np.int64] | None
     veh: tuple[NDArray[np.float64], NDArray[np.int64]]
     tanh: bool
     kind: specialised.Kind
@@ -211,36 +250,46 @@ class _Setup:
         dt: float,
         dt_out: float | None,
         store_q: bool,
+        q_dt_out: float | None,
         kind: specialised.Kind,
         specialise: bool,
     ) -> _Setup:
-        """The schedule and its steps, the observation interval and q buffer, the statistics'
+        """The schedule and its steps, the observation interval and q buffers, the statistics'
         reference and the packed vehicle."""
         sched = system.schedule(speed)
         steps = sched.steps(dt)
         obs_every = _obs_every(dt, dt_out)
+        q_every = _q_every(dt, obs_every, q_dt_out)
         veh = kernels.pack_vehicle(system.vehicle_arrays)
         tanh = system.friction_law == "tanh"
-        q = _q_buffer(system, steps, obs_every, store_q)
+        q, q_at = _q_buffers(system, steps, q_every, store_q)
         M, N = system.slab_arrays[2].shape
-        return cls(sched, steps, obs_every, _stat_reference(system), q, veh, tanh, kind, specialise, M, N)
+        ref = _stat_reference(system)
+        return cls(sched, steps, obs_every, ref, q, q_every, q_at, veh, tanh, kind, specialise, M, N)
 
 
-def _q_buffer(
-    system: CoupledSystem, steps: NDArray[np.int64], obs_every: int, store_q: bool
-) -> NDArray[np.float64] | None:
+def _q_buffers(
+    system: CoupledSystem, steps: NDArray[np.int64], q_every: int, store_q: bool
+) -> tuple[NDArray[np.float64] | None, NDArray[np.int64] | None]:
     if not store_q:
-        return None
-    return np.empty((kernels.n_observations(steps, obs_every), system.n_modes))
+        return None, None
+    n = kernels.n_observations(steps, q_every)
+    return np.empty((n, system.n_modes)), np.full(n, -1, dtype=np.int64)
 
 
-def _raw(t, w, P, r, seg, stat, status, ref, sched: Schedule, q=None) -> RawPassage:
+def _raw(t, w, P, wu, r, seg, stat, status, run: _Setup, sched: Schedule) -> RawPassage:
+    q, q_at = run.q, run.q_at
     if status >= 0:
         end = int(status) + 1
-        qs = None if q is None else q[:end]
-        return RawPassage(t[:end], w[:end], P[:end], r[:end], seg[:end], sched, int(status), None, q=qs)
-    stats = PassageStats.from_sums(stat, ref, sched.duration)
-    return RawPassage(t, w, P, r, seg, sched, None, stats, q=q)
+        n_q = 0 if q_at is None else int(np.count_nonzero(q_at >= 0))
+        qs = None if q is None else q[:n_q]
+        qi = None if q_at is None else q_at[:n_q]
+        return RawPassage(
+            t[:end], w[:end], P[:end], r[:end], seg[:end], sched, int(status), None,
+            q=qs, w_wheel=wu[:end], q_index=qi,
+        )  # fmt: skip
+    stats = PassageStats.from_sums(stat, run.ref, sched.duration)
+    return RawPassage(t, w, P, r, seg, sched, None, stats, q=q, w_wheel=wu, q_index=q_at)
 
 
 def modal_coefficients(
@@ -267,6 +316,7 @@ def integrate_modal(
     tol: float = 1e-7,
     max_iter: int = 20,
     store_q: bool = False,
+    q_dt_out: float | None = None,
     specialise: bool = True,
 ) -> RawPassage:
     """One passage by exact modal propagation (:mod:`pavedyn.integrators.modal`) with steps of at
@@ -276,12 +326,13 @@ def integrate_modal(
     no axle load changes by more than ``tol``; ``max_iter`` bounds it (steps that reach it are
     counted in ``RawPassage.iterations``). The default, 1e-7 N, is ~3e-12 of the static axle loads:
     a tighter one spends iterations on round-off (1e-9 N cost 0.4 iterations per step more and moved
-    the summary values by 1e-14 relative). ``store_q`` and ``specialise`` as in :func:`integrate_rk4`.
+    the summary values by 1e-14 relative). ``store_q``, ``q_dt_out`` and ``specialise`` as in
+    :func:`integrate_rk4`.
     """
-    run = _Setup.of(system, speed, dt, dt_out, store_q, "modal", specialise)
+    run = _Setup.of(system, speed, dt, dt_out, store_q, q_dt_out, "modal", specialise)
     coefs, contacts = modal_coefficients(system, run.sched, run.steps)
     kx, Yc = system.slab_arrays[0], system.slab_arrays[1]
-    t, w, P, r, seg, stat, status, iters = run.kernel(
+    t, w, P, wu, r, seg, stat, status, iters = run.kernel(
         system.initial_state(r0),
         run.sched.breaks,
         np.ascontiguousarray(run.sched.on_slab),
@@ -300,8 +351,10 @@ def integrate_modal(
         float(tol),
         int(max_iter),
         run.q,
+        run.q_every,
+        run.q_at,
     )
-    raw = _raw(t, w, P, r, seg, stat, status, run.ref, run.sched, run.q)
+    raw = _raw(t, w, P, wu, r, seg, stat, status, run, run.sched)
     return replace(raw, iterations=(int(iters[0]), int(iters[1]), int(iters[2])))
 
 
@@ -315,12 +368,16 @@ def integrate_ivp(
     rtol: float = 1e-8,
     atol: float = 1e-12,
     max_step: float = 1e-3,
+    store_q: bool = False,
+    q_dt_out: float | None = None,
 ) -> RawPassage:
     """One passage by ``scipy.integrate.solve_ivp``, restarted at each load switch; observed on the
     grid that :func:`integrate_rk4` would use with step ``dt_obs`` (dense output), so that extremes
-    are taken at the same resolution."""
+    are taken at the same resolution. ``store_q``, ``q_dt_out``: the modal coordinates of this
+    solution at the observations, as :func:`integrate_rk4` keeps them."""
     sched = system.schedule(speed)
     steps = sched.steps(dt_obs)
+    q_every = _q_every(dt_obs, 1, q_dt_out)
     veh, slab = kernels.pack_vehicle(system.vehicle_arrays), system.slab_arrays
     Xmid, Ymid = system.mid_factors
     tanh = system.friction_law == "tanh"
@@ -328,7 +385,9 @@ def integrate_ivp(
     ws = np.zeros(kernels.scratch_size(n_axles, system.vehicle.k.size, slab[0].size))
     P = np.empty(n_axles)
     y = system.initial_state(r0)
-    ts, ws_, Ps, rs, segs = [], [], [], [], []
+    ts, ws_, Ps, wus, rs, segs, qs, q_at = [], [], [], [], [], [], [], []
+    n_obs = 0
+    o_q = 2 * system.n_dof
     for s, ns in enumerate(steps):
         eps = np.ascontiguousarray(sched.on_slab[s])
         t0, t1 = sched.breaks[s], sched.breaks[s + 1]
@@ -353,12 +412,19 @@ def integrate_ivp(
         grid = np.linspace(t0, t1, int(ns) + 1)
         Y = np.ascontiguousarray(sol.sol(grid))
         Y[:, -1] = sol.y[:, -1]
-        w, Pg = kernels.observe(grid, Y, eps, float(speed), veh, slab, Xmid, Ymid, tanh)
+        w, Pg, wu = kernels.observe(grid, Y, eps, float(speed), veh, slab, Xmid, Ymid, tanh)
         ts.append(grid)
         ws_.append(w)
         Ps.append(Pg)
+        wus.append(wu)
         rs.append(Y[: system.n_dof].T)
         segs.append(np.full(grid.size, s, dtype=np.int64))
+        if store_q:
+            i = np.arange(grid.size)
+            keep = np.flatnonzero((i % q_every == 0) | (i == ns))  # the kernels' choice of points
+            qs.append(Y[o_q : o_q + system.n_modes, keep].T)
+            q_at.append(n_obs + keep)
+        n_obs += grid.size
         y = sol.y[:, -1].copy()
     t_all = np.concatenate(ts)
     w_all = np.concatenate(ws_)
@@ -372,4 +438,7 @@ def integrate_ivp(
         seg_all,
         sched,
         stats=PassageStats.from_observations(t_all, w_all, P_all, seg_all),
+        q=np.concatenate(qs) if store_q else None,
+        w_wheel=np.concatenate(wus),
+        q_index=np.concatenate(q_at).astype(np.int64) if store_q else None,
     )

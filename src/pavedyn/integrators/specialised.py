@@ -160,13 +160,14 @@ def _road_axles(st: Structure) -> list[int]:
     return sorted({a for a in st.member_axle if a >= 0})
 
 
-def _road_lines(st: Structure, y: str, X: str, dX: str) -> list[str]:
-    """Road under each axle that a member sees (MODEL.md §3): u = −w, u̇ = −(∂w/∂t + v·∂w/∂x), from
-    the modal state in ``y`` (as :func:`kernels.rhs_x` and :func:`kernels.road_under_axles`)."""
+def _road_lines(st: Structure, y: str, X: str, dX: str, axles: list[int] | None = None) -> list[str]:
+    """Road under each axle that a member sees (or under ``axles``) (MODEL.md §3): u = −w,
+    u̇ = −(∂w/∂t + v·∂w/∂x), from the modal state in ``y`` (as :func:`kernels.rhs_x` and
+    :func:`kernels.road_under_axles`)."""
     M, N = st.M, st.N
     oq, oqd = 2 * st.n, 2 * st.n + M * N
     out = []
-    for j in _road_axles(st):
+    for j in _road_axles(st) if axles is None else axles:
         out += [
             f"u{j} = 0.0",
             f"ud{j} = 0.0",
@@ -388,6 +389,10 @@ def _pieces(st: Structure, kind: Kind) -> dict[str, tuple[str, list[str]]]:
             **x_factors,
         }
     rhs = _parameter_lines(st) + _eps_lines(st) + _rhs_lines(st, "y", "X", "dX", "dy", "P")
+    # The loop observes the road under every axle at the grid points (kernels.store_observation),
+    # as the generic rhs_x leaves it in ``u``; the stages need it only where a member sees it.
+    rhs += _road_lines(st, "y", "X", "dX", [j for j in range(st.na) if j not in _road_axles(st)])
+    rhs += [f"u[{j}] = u{j}" for j in range(st.na)]
     return {"rhs_x": (_RHS_ARGS, rhs), "rk4_stages": (_STAGES_ARGS, _stages_body(st)), **x_factors}
 
 
