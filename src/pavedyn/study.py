@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
+from numpy.typing import NDArray
 
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import InputError, NumericalBlowUpError
@@ -198,26 +199,30 @@ def _check_states(
 ) -> None:
     """Refuse a passage whose integration diverged: every state that a published value comes from
     (the observations at every step, the modal states every ``output_dt``) must be finite and
-    physical: slab deflections (mid-slab, under the wheels, the bound of :class:`PeakDeflection`
-    over the slab) within the slab's thickness h (Kirchhoff plate theory is for deflections small
-    against h), wheel loads within :data:`LOAD_BOUND` vehicle weights, vehicle coordinates within
-    :data:`COORDINATE_BOUND`."""
+    physical: slab deflections (mid-slab, under the wheels, anywhere on the grid of
+    :func:`~pavedyn.slab.deflection.peak_deflection`) within the slab's thickness h (Kirchhoff plate
+    theory is for deflections small against h), wheel loads within :data:`LOAD_BOUND` vehicle
+    weights, vehicle coordinates within :data:`COORDINATE_BOUND`."""
     h = system.basis.plate.h
-    weight = float(np.sum(system.vehicle.G))
     assert raw.w_wheel is not None and on_grid.q is not None
-    bad = ~np.isfinite(raw.w_mid) | (np.abs(raw.w_mid) > h)
-    bad |= np.any(~np.isfinite(raw.w_wheel) | (np.abs(raw.w_wheel) > h), axis=1)
-    bad |= np.any(~np.isfinite(raw.P) | (np.abs(raw.P) > LOAD_BOUND * weight), axis=1)
-    bad |= np.any(~np.isfinite(raw.r) | (np.abs(raw.r) > COORDINATE_BOUND), axis=1)
-    q_bad = np.any(~np.isfinite(on_grid.q), axis=1)
-    if raw.failed_at is not None:
+    load = LOAD_BOUND * float(np.sum(system.vehicle.G))
+    bounds = [(raw.w_mid, h), (raw.w_wheel, h), (raw.P, load), (raw.r, COORDINATE_BOUND)]
+
+    def within(a: NDArray[np.float64], bound: float) -> bool:  # False for NaN too
+        return a.size == 0 or bool(np.abs(a).max() <= bound)
+
+    if raw.failed_at is None and all(within(a, b) for a, b in bounds):
+        if np.isfinite(on_grid.q).all() and peak.abs_max <= h:
+            return
+        bad_q = ~(np.isfinite(on_grid.q).all(axis=1))
+        t_fail = float(on_grid.t[np.argmax(bad_q)]) if bad_q.any() else float("nan")
+    elif raw.failed_at is not None:
         t_fail = float(raw.t[raw.failed_at])
-    elif bad.any():
-        t_fail = float(raw.t[np.argmax(bad)])
-    elif q_bad.any() or not peak.bound <= h:
-        t_fail = float(on_grid.t[np.argmax(q_bad)]) if q_bad.any() else float("nan")
     else:
-        return
+        bad = np.zeros(raw.t.size, dtype=bool)
+        for a, b in bounds:
+            bad |= ~(np.abs(a.reshape(raw.t.size, -1)) <= b).all(axis=1)
+        t_fail = float(raw.t[np.argmax(bad)])
     raise NumericalBlowUpError(
         f"passage diverged (a non-finite or unphysical state: deflection beyond the slab's thickness "
         f"{h:g} m, a wheel load beyond {LOAD_BOUND:g} vehicle weights or a vehicle coordinate beyond "

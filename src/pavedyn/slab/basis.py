@@ -177,6 +177,12 @@ class SineBasis:
         Mxy = -D * (1.0 - nu) * field(qa, dX, dY)
         return Mx, My, Mxy
 
+    def deflection_grid(self, q: ArrayLike, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
+        """w [m] on the grid x (nx,) × y (ny,), shape (…, nx, ny): Σ X_m(x)·q_mn·Y_n(y)."""
+        X = self.x_factors(np.asarray(x, dtype=float))
+        Y = self.y_factors(np.asarray(y, dtype=float))
+        return np.matmul(np.matmul(X.T, self._grid_q(q)), Y)
+
     def moments_grid(
         self, q: ArrayLike, x: ArrayLike, y: ArrayLike
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:

@@ -244,6 +244,12 @@ class FreeEdgeBasis:
         wxx, wyy, wxy = field(2, 0), field(0, 2), field(1, 1)
         return -D * (wxx + nu * wyy), -D * (wyy + nu * wxx), -D * (1.0 - nu) * wxy
 
+    def deflection_grid(self, q: ArrayLike, x: ArrayLike, y: ArrayLike) -> FloatArray:
+        """w [m] on the grid x (nx,) × y (ny,), shape (…, nx, ny): Σ X_i(x)·a_ij·Y_j(y)."""
+        X = self.fx.evaluate(np.asarray(x, dtype=float))
+        Y = self.fy.evaluate(np.asarray(y, dtype=float))
+        return np.matmul(np.matmul(X.T, self.ritz_coefficients(q)), Y)
+
     def moments_grid(
         self, q: ArrayLike, x: ArrayLike, y: ArrayLike
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
