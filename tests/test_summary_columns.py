@@ -195,3 +195,18 @@ def test_a_diverged_but_finite_integration_is_refused() -> None:
         run_passage(system, _spec("rk4", dt), Variant("a", tuple(R0)), 80.0)
     # The same passage at a stable step passes the bounds.
     run_passage(system, _spec("rk4", 0.9 * dt / 1.2), Variant("a", tuple(R0)), 80.0)
+
+
+@pytest.mark.parametrize("edges", ["simply_supported", "free"])
+def test_deflection_grid_is_the_pointwise_deflection(edges: str) -> None:
+    """The separable grid evaluation that the slab's peak uses equals the pointwise one, for a batch."""
+    from pavedyn.slab.protocol import make_basis
+
+    basis = make_basis(PLATE, Foundation(171.8e6), (4, 3), edges)
+    q = np.random.default_rng(1).standard_normal((5, basis.n_modes))
+    xg, yg = np.linspace(0.0, PLATE.lx, 7), np.linspace(0.0, PLATE.ly, 6)
+    X, Y = np.meshgrid(xg, yg, indexing="ij")
+    want = np.stack(
+        [basis.deflection(q[k] if edges == "free" else q[k].reshape(4, 3), X, Y) for k in range(5)]
+    )
+    np.testing.assert_allclose(basis.deflection_grid(q, xg, yg), want, rtol=1e-12, atol=1e-12)
