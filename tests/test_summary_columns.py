@@ -133,8 +133,8 @@ def test_deflection_under_the_wheels_is_the_basis_deflection_there(integrator: s
 
 
 def test_slab_peak_is_the_brute_force_maximum_over_the_grid() -> None:
-    """The search (chunks of states, separable grid evaluation) returns the maximum over every state
-    and every grid point of the basis's pointwise deflection."""
+    """The pruned search (states in descending order of their bound) returns the maximum over every
+    state and every grid point of the basis's pointwise deflection."""
     system = _system(5, 3)
     raw = integrate_rk4(system, 60 / 3.6, R0, 1e-4, dt_out=1e-3, store_q=True)
     peak = peak_deflection(system.basis, raw.q)
@@ -144,7 +144,7 @@ def test_slab_peak_is_the_brute_force_maximum_over_the_grid() -> None:
     k = np.unravel_index(int(np.argmax(W)), W.shape)
     assert peak.w == pytest.approx(W[k], rel=1e-12)
     assert (peak.index, peak.x, peak.y) == (k[0], xg[k[1]], yg[k[2]])
-    assert peak.abs_max == pytest.approx(np.abs(W).max(), rel=1e-12)
+    assert np.abs(W).max() <= peak.bound < 10.0 * np.abs(W).max()
 
 
 def test_slab_and_wheel_columns_of_a_passage() -> None:

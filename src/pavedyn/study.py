@@ -199,7 +199,7 @@ def _check_states(
 ) -> None:
     """Refuse a passage whose integration diverged: every state that a published value comes from
     (the observations at every step, the modal states every ``output_dt``) must be finite and
-    physical: slab deflections (mid-slab, under the wheels, anywhere on the grid of
+    physical: slab deflections (mid-slab, under the wheels, and the bound of |w| on the grid of
     :func:`~pavedyn.slab.deflection.peak_deflection`) within the slab's thickness h (Kirchhoff plate
     theory is for deflections small against h), wheel loads within :data:`LOAD_BOUND` vehicle
     weights, vehicle coordinates within :data:`COORDINATE_BOUND`."""
@@ -212,7 +212,7 @@ def _check_states(
         return a.size == 0 or bool(np.abs(a).max() <= bound)
 
     if raw.failed_at is None and all(within(a, b) for a, b in bounds):
-        if np.isfinite(on_grid.q).all() and peak.abs_max <= h:
+        if np.isfinite(on_grid.q).all() and peak.bound <= h:
             return
         bad_q = ~(np.isfinite(on_grid.q).all(axis=1))
         t_fail = float(on_grid.t[np.argmax(bad_q)]) if bad_q.any() else float("nan")

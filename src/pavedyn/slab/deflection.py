@@ -2,21 +2,26 @@
 
 from __future__ import annotations
 
+from collections.abc import Hashable
 from dataclasses import dataclass
+from functools import cache
+from typing import cast
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from pavedyn.slab.protocol import ModalBasis
 from pavedyn.slab.stress import search_grid
 
+FloatArray = NDArray[np.float64]
+
 MAX_GRID_WORK = 2_000_000
-"""Most products (slab functions × grid points) per state; above it the grid falls back to 41 × 41
-lines (the deflection is smooth, unlike the moments: its peak under a wheel is rounded over the radius
-of relative stiffness, 0.7 m for the paper's slab, against 15 cm between lines)."""
+"""Most products ((M + N) × grid points) per state; above it the grid falls back to 41 × 41 lines (the
+deflection is smooth, unlike the moments: its peak under a wheel is rounded over the radius of relative
+stiffness, 0.7 m for the paper's slab, against 15 cm between lines)."""
 
 _CHUNK_POINTS = 4_000_000
-"""Grid values (states × points) evaluated at once (32 MB)."""
+"""Most grid values (states × points) evaluated at once (32 MB)."""
 
 
 @dataclass(frozen=True)
@@ -27,34 +32,94 @@ class PeakDeflection:
         w: largest deflection [m], downwards positive.
         index: the state it occurs in.
         x, y: where it is [m].
-        abs_max: the largest |w| [m] over the grid and the states (upwards as well as downwards); NaN
-            if a state is not finite.
+        bound: an upper bound of |w| [m] over the grid and every state, Σ_k |q_k|·max |φ_k| (NaN if a
+            state is not finite).
     """
 
     w: float
     index: int
     x: float
     y: float
-    abs_max: float
+    bound: float
+
+
+def slab_grid(basis: ModalBasis, n: tuple[int, int] | None = None) -> tuple[FloatArray, FloatArray]:
+    """The lines x, y [m] on which :func:`peak_deflection` searches: those of
+    :func:`~pavedyn.slab.stress.search_grid` (``n``, default 4 per function and at least 41), or 41 × 41
+    when a basis is too large for them (:data:`MAX_GRID_WORK`)."""
+    xg, yg = search_grid(basis.plate, (basis.M, basis.N), n)
+    if n is None and (basis.M + basis.N) * xg.size * yg.size > MAX_GRID_WORK:
+        xg, yg = search_grid(basis.plate, (basis.M, basis.N), (41, 41))
+    return xg, yg
+
+
+def _on_grid(basis: ModalBasis, q: FloatArray, xg: FloatArray, yg: FloatArray) -> FloatArray:
+    """Deflections (n_states, nx·ny) of flat states q (n_states, n_modes); each state as a batch of one,
+    (1, n_modes), which no basis reads as one (M, N) state."""
+    return basis.deflection_grid(q[:, None, :], xg, yg).reshape(q.shape[0], -1)
+
+
+@cache
+def _shape_maxima(hashable: Hashable, n: tuple[int, int] | None) -> FloatArray:
+    """max |φ_k| over the grid of each mode k (once per basis: bases are frozen and hashable)."""
+    basis = cast(ModalBasis, hashable)
+    xg, yg = slab_grid(basis, n)
+    out = np.empty(basis.n_modes)
+    chunk = max(1, _CHUNK_POINTS // (xg.size * yg.size))
+    unit = np.eye(basis.n_modes)
+    for start in range(0, basis.n_modes, chunk):
+        w = _on_grid(basis, unit[start : start + chunk], xg, yg)
+        out[start : start + chunk] = np.abs(w).max(axis=1)
+    return out
+
+
+ANCHOR_EVERY = 8
+"""Every this many states one is evaluated outright (:func:`peak_deflection`)."""
 
 
 def peak_deflection(basis: ModalBasis, q: ArrayLike, n: tuple[int, int] | None = None) -> PeakDeflection:
     """The largest downward deflection of the states q (n_t, n_modes) [m] on the grid of
-    :func:`~pavedyn.slab.stress.search_grid` (``n`` lines, default 4 per function and at least 41;
-    41 × 41 for a basis of more than :data:`MAX_GRID_WORK` / 41² functions), every state evaluated."""
+    :func:`slab_grid`.
+
+    Exact on the grid, without evaluating every state: every :data:`ANCHOR_EVERY`-th state is
+    evaluated (through the basis's separable ``deflection_grid``); any other state t, whose anchor a
+    is the one before it, deflects at most max w_a + Σ_k |q_k(t) − q_k(a)|·max |φ_k| (and at most
+    Σ_k |q_k(t)|·max |φ_k|); the states are evaluated in descending order of that bound until it
+    falls below the largest deflection found.
+    """
     qa = np.asarray(q, dtype=float).reshape(np.shape(q)[0], -1)
     if qa.shape[0] == 0:
         raise ValueError("peak_deflection needs at least one state")
-    plate = basis.plate
-    xg, yg = search_grid(plate, (basis.M, basis.N), n)
-    if n is None and (basis.M + basis.N) * xg.size * yg.size > MAX_GRID_WORK:
-        xg, yg = search_grid(plate, (basis.M, basis.N), (41, 41))
+    xg, yg = slab_grid(basis, n)
+    c = _shape_maxima(cast(Hashable, basis), n)
     chunk = max(1, _CHUNK_POINTS // (xg.size * yg.size))
-    best, at, point, abs_max = -np.inf, 0, 0, 0.0
-    for start in range(0, qa.shape[0], chunk):
-        w = basis.deflection_grid(qa[start : start + chunk], xg, yg).reshape(-1, xg.size * yg.size)
-        k = int(np.argmax(w))
-        if w.flat[k] > best:
-            best, at, point = float(w.flat[k]), start + k // w.shape[1], k % w.shape[1]
-        abs_max = float(np.maximum(abs_max, np.abs(w).max()))  # NaN propagates
-    return PeakDeflection(best, at, float(xg[point // yg.size]), float(yg[point % yg.size]), abs_max)
+    best, at, point = -np.inf, 0, 0
+
+    def evaluate(idx: NDArray[np.int64]) -> FloatArray:
+        nonlocal best, at, point
+        peaks = np.empty(idx.size)
+        for s0 in range(0, idx.size, chunk):
+            part = idx[s0 : s0 + chunk]
+            w = _on_grid(basis, qa[part], xg, yg)
+            k = np.argmax(w, axis=1)
+            peaks[s0 : s0 + chunk] = w[np.arange(part.size), k]
+            i = int(np.argmax(peaks[s0 : s0 + chunk]))
+            if peaks[s0 + i] > best:
+                best, at, point = float(peaks[s0 + i]), int(part[i]), int(k[i])
+        return peaks
+
+    anchors = np.arange(0, qa.shape[0], ANCHOR_EVERY)
+    anchor_peak = evaluate(anchors)
+    own = np.abs(qa) @ c
+    a = (np.arange(qa.shape[0]) // ANCHOR_EVERY) * ANCHOR_EVERY
+    bound = np.minimum(own, anchor_peak[a // ANCHOR_EVERY] + np.abs(qa - qa[a]) @ c)
+    bound[anchors] = -np.inf  # done
+    order = np.argsort(-bound, kind="stable")
+    start, size = 0, 16
+    while start < order.size and bound[order[start]] >= best:
+        idx = order[start : start + size]
+        evaluate(idx[bound[idx] >= best])
+        start += idx.size
+        size = min(2 * size, chunk)
+    top = float(own.max()) if np.isfinite(own).all() else float("nan")
+    return PeakDeflection(best, at, float(xg[point // yg.size]), float(yg[point % yg.size]), top)
