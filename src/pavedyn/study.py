@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
+from numpy.typing import NDArray
 
 from pavedyn import integrators
 from pavedyn.errors import InputError, NumericalBlowUpError
@@ -24,6 +25,7 @@ from pavedyn.text import plural
 if TYPE_CHECKING:
     from pavedyn.coupling import CoupledSystem
     from pavedyn.integrators import RawPassage
+    from pavedyn.slab.deflection import PeakDeflection
     from pavedyn.stresses import StressModel, StressOptions
 
 # The integrators (numba, scipy.integrate) and the stresses (scipy.linalg) are imported when a passage
@@ -109,36 +111,22 @@ def run_passage(
     speed_kmh: float,
     stresses: StressModel | None = None,
 ) -> PassageResult:
-    """One passage; raises :class:`NumericalBlowUpError` if the state stops being finite.
+    """One passage; raises :class:`NumericalBlowUpError` if a state stops being finite or leaves the
+    physically possible range (:func:`_check_states`).
 
+    One integration gives everything published: the observations at every step (extremes, time
+    histories) and the modal states every ``output_dt`` (the slab's largest deflection, stresses).
     With ``spec.stresses``, ``stresses`` is the system's :class:`~pavedyn.stresses.StressModel`
     (:func:`system_stress_model`); built here if None, which costs a few seconds per call.
     """
     speed = speed_kmh * KMH
-    if spec.integrator == "rk4":
-        raw = integrators.integrate_rk4(system, speed, variant.r0, spec.dt)
-    elif spec.integrator == "modal":
-        raw = integrators.integrate_modal(system, speed, variant.r0, spec.dt)
-    else:
-        raw = integrators.integrate_ivp(
-            system,
-            speed,
-            variant.r0,
-            spec.dt,
-            method=spec.ivp_method,  # type: ignore[arg-type]
-            rtol=spec.rtol,
-            atol=spec.atol,
-            max_step=spec.max_step,
-        )
-    if raw.failed_at is not None or not (np.all(np.isfinite(raw.w_mid)) and np.all(np.isfinite(raw.P))):
-        t_fail = float(raw.t[raw.failed_at]) if raw.failed_at is not None else float("nan")
-        raise NumericalBlowUpError(
-            f"passage diverged (non-finite state) at t = {t_fail:.4g} s: variant {variant.name!r}, "
-            f"speed {speed_kmh:g} km/h; reduce the time step or check the parameters",
-            speed_kmh=speed_kmh,
-            variant=variant.name,
-            time=t_fail,
-        )
+    from pavedyn.slab.deflection import peak_deflection
+
+    raw = _integrate(system, spec, variant, speed)
+    on_grid = raw.at_q()
+    assert on_grid.q is not None
+    peak = peak_deflection(system.basis, on_grid.q)
+    _check_states(system, raw, on_grid, peak, variant, speed_kmh)
     result = PassageResult.from_raw(
         raw,
         variant=variant.name,
@@ -147,6 +135,7 @@ def run_passage(
         axle_ids=system.vehicle.axle_ids,
         output_dt=spec.output_dt,
     )
+    result.summary["w_slab_max_mm"] = peak.w * 1e3
     overflow = [k for k, v in result.summary.items() if np.isinf(v)]
     if overflow:
         raise NumericalBlowUpError(
@@ -159,7 +148,7 @@ def run_passage(
     if spec.stresses is not None and stresses is None:
         stresses = system_stress_model(system, spec.stresses)
     if stresses is not None:
-        result.summary.update(_stresses(system, spec, stresses, variant, speed))
+        result.summary.update(_stresses(system, stresses, on_grid))
     if spec.quasi_static:
         from pavedyn.quasistatic import quasi_static_passage
 
@@ -174,6 +163,85 @@ def run_passage(
     return result
 
 
+def _integrate(system: CoupledSystem, spec: StudySpec, variant: Variant, speed: float) -> RawPassage:
+    """The passage at ``speed`` [m/s] by the study's integrator: observations at every step, modal
+    states every ``output_dt``."""
+    if spec.integrator == "rk4":
+        return integrators.integrate_rk4(
+            system, speed, variant.r0, spec.dt, store_q=True, q_dt_out=spec.output_dt
+        )
+    if spec.integrator == "modal":
+        return integrators.integrate_modal(
+            system, speed, variant.r0, spec.dt, store_q=True, q_dt_out=spec.output_dt
+        )
+    return integrators.integrate_ivp(
+        system,
+        speed,
+        variant.r0,
+        spec.dt,
+        method=spec.ivp_method,  # type: ignore[arg-type]
+        rtol=spec.rtol,
+        atol=spec.atol,
+        max_step=spec.max_step,
+        store_q=True,
+        q_dt_out=spec.output_dt,
+    )
+
+
+LOAD_BOUND = 10.0
+"""Largest physically possible wheel load, in vehicle weights: a larger one needs the whole vehicle
+to decelerate upwards at 9 g, no road crossing does."""
+
+COORDINATE_BOUND = 1.0
+"""Largest physically possible excursion of a vehicle coordinate from static equilibrium [m or rad]:
+the vehicle models are linear, for small excursions (suspension travel is a few centimetres)."""
+
+
+def _check_states(
+    system: CoupledSystem,
+    raw: RawPassage,
+    on_grid: RawPassage,
+    peak: PeakDeflection,
+    variant: Variant,
+    speed_kmh: float,
+) -> None:
+    """Refuse a passage whose integration diverged: every state that a published value comes from
+    (the observations at every step, the modal states every ``output_dt``) must be finite and
+    physical: slab deflections (mid-slab, under the wheels, and the bound of |w| on the grid of
+    :func:`~pavedyn.slab.deflection.peak_deflection`) within the slab's thickness h (Kirchhoff plate
+    theory is for deflections small against h), wheel loads within :data:`LOAD_BOUND` vehicle
+    weights, vehicle coordinates within :data:`COORDINATE_BOUND`."""
+    h = system.basis.plate.h
+    assert raw.w_wheel is not None and on_grid.q is not None
+    load = LOAD_BOUND * float(np.sum(system.vehicle.G))
+    bounds = [(raw.w_mid, h), (raw.w_wheel, h), (raw.P, load), (raw.r, COORDINATE_BOUND)]
+
+    def within(a: NDArray[np.float64], bound: float) -> bool:  # False for NaN too
+        return a.size == 0 or bool(np.abs(a).max() <= bound)
+
+    if raw.failed_at is None and all(within(a, b) for a, b in bounds):
+        if np.isfinite(on_grid.q).all() and peak.bound <= h:
+            return
+        bad_q = ~(np.isfinite(on_grid.q).all(axis=1))
+        t_fail = float(on_grid.t[np.argmax(bad_q)]) if bad_q.any() else float("nan")
+    elif raw.failed_at is not None:
+        t_fail = float(raw.t[raw.failed_at])
+    else:
+        bad = np.zeros(raw.t.size, dtype=bool)
+        for a, b in bounds:
+            bad |= ~(np.abs(a.reshape(raw.t.size, -1)) <= b).all(axis=1)
+        t_fail = float(raw.t[np.argmax(bad)])
+    raise NumericalBlowUpError(
+        f"passage diverged (a non-finite or unphysical state: deflection beyond the slab's thickness "
+        f"{h:g} m, a wheel load beyond {LOAD_BOUND:g} vehicle weights or a vehicle coordinate beyond "
+        f"{COORDINATE_BOUND:g}) at t = {t_fail:.4g} s: variant {variant.name!r}, speed {speed_kmh:g} km/h; "
+        "reduce the time step or check the parameters",
+        speed_kmh=speed_kmh,
+        variant=variant.name,
+        time=t_fail,
+    )
+
+
 def system_stress_model(system: CoupledSystem, options: StressOptions) -> StressModel:
     """The stress model (static reference and influence tables) of the system's passages."""
     from pavedyn.stresses import stress_model
@@ -185,19 +253,12 @@ def system_stress_model(system: CoupledSystem, options: StressOptions) -> Stress
     return stress_model(system.basis, system.paths, v.offsets, v.G, options, spread=spread)
 
 
-def _stresses(
-    system: CoupledSystem, spec: StudySpec, model: StressModel, variant: Variant, speed: float
-) -> dict[str, float]:
-    """Stress summary of a passage from its modal states every ``output_dt``.
-
-    The passage is integrated a second time, storing q at that interval: the summary's extremes come
-    from every step of the first run, and storing q at every step would cost n_steps × n_modes.
-    """
+def _stresses(system: CoupledSystem, model: StressModel, raw: RawPassage) -> dict[str, float]:
+    """Stress summary of a passage from its modal states every ``output_dt`` (``raw``: the passage
+    observed where q was stored, :meth:`RawPassage.at_q`)."""
     from pavedyn.quasistatic import static_modal_response
     from pavedyn.stresses import passage_stresses
 
-    integrate = integrators.integrate_modal if spec.integrator == "modal" else integrators.integrate_rk4
-    raw = integrate(system, speed, variant.r0, spec.dt, dt_out=spec.output_dt, store_q=True)
     assert raw.q is not None
     x = raw.schedule.positions(raw.t, system.vehicle.offsets)
     return passage_stresses(model, raw.q, raw.P, x, static_modal_response(system, raw.P, x))
