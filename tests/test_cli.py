@@ -180,13 +180,13 @@ def test_non_finite_state_names_speed_and_variant(
 
     real = integrators.integrate_rk4
 
-    def nan_at_80(system, speed, r0, dt):  # type: ignore[no-untyped-def]
-        raw = real(system, speed, r0, dt)
+    def nan_at_80(system, speed, r0, dt, **options):  # type: ignore[no-untyped-def]
+        raw = real(system, speed, r0, dt, **options)
         if abs(speed * 3.6 - 80.0) > 1e-9:
             return raw
         w = raw.w_mid.copy()
-        w[10] = float("nan")
-        return dataclasses.replace(raw, w_mid=w[:11], failed_at=10)
+        w[10:] = float("nan")
+        return dataclasses.replace(raw, w_mid=w, failed_at=10)
 
     monkeypatch.setattr(integrators, "integrate_rk4", nan_at_80)
     r = CliRunner().invoke(main, ["run", str(tiny), "--out", str(tmp_path / "out"), "-q"])
