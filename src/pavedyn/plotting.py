@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -109,3 +110,39 @@ def passage_figure(passage: PassageResult, axle_ids: Sequence[int]) -> Figure:
         ax.set_title("")
     fig.suptitle(f"Variant {passage.variant}, {passage.speed_kmh:g} km/h")
     return fig
+
+
+def stress_map(
+    x: ArrayLike,
+    y: ArrayLike,
+    sigma: ArrayLike,
+    lx: float,
+    ly: float,
+    paths: Sequence[float] = (),
+    ax: Axes | None = None,
+    title: str | None = None,
+) -> Axes:
+    """Contours of a bottom-fibre stress field σ [Pa] (shape (nx, ny)) on the grid x (nx,) × y (ny,) [m]
+    of an lx × ly slab [m], drawn in MPa with the slab's outline, the wheel paths y [m] (dashed) and
+    the largest value marked (e.g. :meth:`pavedyn.results.StudyResult.peak_stress_map`)."""
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=(8.0, 4.4), layout="constrained")
+    xs, ys = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    s = np.asarray(sigma, dtype=float) * 1e-6
+    filled = ax.contourf(xs, ys, s.T, levels=20, cmap="viridis")
+    ax.contour(xs, ys, s.T, levels=filled.levels, colors="k", linewidths=0.3, alpha=0.4)
+    ax.figure.colorbar(filled, ax=ax, shrink=0.85, label="bottom-fibre stress σ1 [MPa]")
+    ax.plot([0.0, lx, lx, 0.0, 0.0], [0.0, 0.0, ly, ly, 0.0], color="k", lw=1.2)
+    for k, yp in enumerate(paths):
+        ax.plot([0.0, lx], [yp, yp], color="w", ls="--", lw=1.0, label="wheel path" if k == 0 else None)
+    i, j = np.unravel_index(int(np.argmax(s)), s.shape)
+    ax.plot(xs[i], ys[j], "r+", ms=10, mew=2, label=f"max {s[i, j]:.3f} MPa")
+    ax.set_xlabel("x along the slab [m]")
+    ax.set_ylabel("y across the slab [m]")
+    ax.set_aspect("equal")
+    ax.legend(loc="upper right", fontsize="small", framealpha=0.8)
+    if title is not None:
+        ax.set_title(title)
+    return ax

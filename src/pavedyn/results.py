@@ -3,6 +3,10 @@
 Conventions at this edge (MODEL.md §4): deflection downwards positive, in mm; contact forces F_j with the
 paper's sign (compression negative), in kN; ``dF<j>_kN`` = max F_j − min F_j over the whole passage;
 ``stdF<j>_kN`` = time-weighted standard deviation of F_j over the passage; ``dlc<j>`` = std(F_j)/G_j.
+
+With stresses or ``[output] modal_states`` a passage keeps its stored states (:class:`PassageStates`),
+from which :meth:`StudyResult.field` gives the deflection or bottom-fibre stress over the slab at an
+instant and :meth:`StudyResult.peak_stress_map` the largest bottom-fibre stress at every point.
 """
 
 from __future__ import annotations
@@ -20,6 +24,10 @@ if TYPE_CHECKING:
     import pandas as pd
     import xarray as xr
     from matplotlib.axes import Axes
+
+    from pavedyn.fields import PassageStates
+    from pavedyn.slab.protocol import ModalBasis
+    from pavedyn.stresses import StressModel
 
 
 def time_weights(t: NDArray[np.float64], segment: NDArray[np.int64]) -> NDArray[np.float64]:
@@ -64,16 +72,17 @@ def resample(
     from these (they come from every step, :func:`summarise`)."""
     n = int(np.floor(raw.t[-1] / output_dt + 1e-9)) + 1
     t = np.arange(n, dtype=np.float64) * output_dt
+    return t, on_times(t, raw.t, raw.w_mid), on_times(t, raw.t, raw.P), on_times(t, raw.t, raw.r)
 
-    def on_grid(y: NDArray[np.float64]) -> NDArray[np.float64]:
-        if y.ndim == 1:
-            return np.interp(t, raw.t, y)
-        out = np.empty((n, y.shape[1]))
-        for j in range(y.shape[1]):
-            out[:, j] = np.interp(t, raw.t, y[:, j])
-        return out
 
-    return t, on_grid(raw.w_mid), on_grid(raw.P), on_grid(raw.r)
+def on_times(t: NDArray[np.float64], tp: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Observations y (n_p,) or (n_p, k) at times tp, linearly interpolated to the times t."""
+    if y.ndim == 1:
+        return np.interp(t, tp, y)
+    out = np.empty((t.size, y.shape[1]))
+    for j in range(y.shape[1]):
+        out[:, j] = np.interp(t, tp, y[:, j])
+    return out
 
 
 @dataclass(frozen=True)
@@ -89,6 +98,9 @@ class PassageResult:
         w_mid: mid-slab deflection [m], downwards positive.
         F: contact forces [N], compression negative, shape (n_t, n_axles).
         r: vehicle coordinates, shape (n_t, n_dof).
+        states: the stored modal states of the passage, with loads, positions and probe histories
+            (:class:`~pavedyn.fields.PassageStates`), kept with stresses or ``modal_states``; else None.
+            They take n_s × n_modes × 8 bytes (twice that with stresses), n_s ≈ duration/output_dt.
     """
 
     variant: str
@@ -99,6 +111,7 @@ class PassageResult:
     w_mid: NDArray[np.float64]
     F: NDArray[np.float64]
     r: NDArray[np.float64]
+    states: PassageStates | None = None
 
     @classmethod
     def from_raw(
@@ -134,6 +147,10 @@ class StudyResult:
         dof_names: names of the vehicle's coordinates.
         G: static axle loads [N].
         attrs: metadata (case name, integrator, time step, …) carried into exported data.
+        basis: the slab's modal basis (the fields' modal sums, the modes' labels); None if unknown.
+        stress_model: the stress model of the passages (:func:`pavedyn.stresses.stress_model`), None
+            without stresses.
+        modal_states: the modal states q go into :meth:`to_xarray` (``[output] modal_states``).
     """
 
     passages: tuple[PassageResult, ...]
@@ -141,6 +158,9 @@ class StudyResult:
     dof_names: tuple[str, ...]
     G: tuple[float, ...]
     attrs: dict[str, Any] = field(default_factory=dict)
+    basis: ModalBasis | None = None
+    stress_model: StressModel | None = None
+    modal_states: bool = False
 
     @property
     def variants(self) -> tuple[str, ...]:
@@ -165,7 +185,15 @@ class StudyResult:
 
     def to_xarray(self) -> xr.Dataset:
         """Time histories as one dataset over (variant, speed_kmh, time): the output grid k·output_dt
-        shared by every passage, each padded with NaN after its end. Units are attributes."""
+        shared by every passage, each padded with NaN after its end. Units are attributes.
+
+        With probes (stresses): ``sigma_probe`` [Pa], the largest principal bottom-fibre stress σ1 at
+        each probe (tension positive), and ``w_probe`` [m], over (…, time, probe), with coordinates
+        ``probe_x``, ``probe_y`` [m]. With ``modal_states``: ``q`` [m] over (…, time, mode), with
+        coordinates ``omega`` [rad/s] and, for the sine basis, ``mode_m``, ``mode_n`` (the sine terms'
+        half-waves along x and y, from 1). These come from the stored states (every output_dt and the
+        segment ends), linearly interpolated to the output grid as the other histories are.
+        """
         import xarray as xr
 
         variants, speeds = self.variants, self.speeds_kmh
@@ -210,7 +238,164 @@ class StudyResult:
             },
             attrs={k: (str(v) if not isinstance(v, int | float | str) else v) for k, v in self.attrs.items()},
         )
+        self._add_state_histories(ds, shape)
         return ds
+
+    def _add_state_histories(self, ds: xr.Dataset, shape: tuple[int, int, int]) -> None:
+        """``sigma_probe``, ``w_probe`` and ``q`` of :meth:`to_xarray`, where the passages have them."""
+        variants, speeds = self.variants, self.speeds_kmh
+        dims = ("variant", "speed_kmh", "time")
+        kept = [p for p in self.passages if p.states is not None]
+        probes = () if self.stress_model is None else self.stress_model.probes
+        if probes and kept and all(p.states.sigma_probe is not None for p in kept):  # type: ignore[union-attr]
+            sigma = np.full((*shape, len(probes)), np.nan)
+            w = np.full_like(sigma, np.nan)
+            for p in kept:
+                st = p.states
+                assert st is not None and st.sigma_probe is not None and st.w_probe is not None
+                i, k, m = variants.index(p.variant), speeds.index(p.speed_kmh), p.t.size
+                sigma[i, k, :m] = on_times(p.t, st.t, st.sigma_probe)
+                w[i, k, :m] = on_times(p.t, st.t, st.w_probe)
+            ds["sigma_probe"] = (
+                (*dims, "probe"),
+                sigma,
+                {
+                    "units": "Pa",
+                    "long_name": "largest principal bottom-fibre stress at the probe, tension positive",
+                },
+            )
+            ds["w_probe"] = (
+                (*dims, "probe"),
+                w,
+                {"units": "m", "long_name": "deflection at the probe, downwards positive"},
+            )
+            pts = np.asarray(probes, dtype=float)
+            ds.coords["probe"] = np.arange(1, len(probes) + 1)
+            ds.coords["probe_x"] = ("probe", pts[:, 0], {"units": "m"})
+            ds.coords["probe_y"] = ("probe", pts[:, 1], {"units": "m"})
+        if self.modal_states and kept:
+            n_modes = kept[0].states.q.shape[1]  # type: ignore[union-attr]
+            q = np.full((*shape, n_modes), np.nan)
+            for p in kept:
+                assert p.states is not None
+                i, k, m = variants.index(p.variant), speeds.index(p.speed_kmh), p.t.size
+                q[i, k, :m] = on_times(p.t, p.states.t, p.states.q)
+            ds["q"] = (
+                (*dims, "mode"),
+                q,
+                {"units": "m", "long_name": "modal coordinates of the slab (w = sum of q times mode shape)"},
+            )
+            ds.coords["mode"] = np.arange(n_modes)
+            if self.basis is not None:
+                from pavedyn.slab.basis import SineBasis
+
+                omega = np.sqrt(np.ravel(np.asarray(self.basis.omega2)))
+                ds.coords["omega"] = (
+                    "mode",
+                    omega,
+                    {"units": "rad/s", "long_name": "undamped circular frequency"},
+                )
+                if isinstance(self.basis, SineBasis):
+                    m_idx, n_idx = np.divmod(np.arange(n_modes), self.basis.N)
+                    ds.coords["mode_m"] = ("mode", m_idx + 1, {"long_name": "half-waves along x"})
+                    ds.coords["mode_n"] = ("mode", n_idx + 1, {"long_name": "half-waves along y"})
+
+    def _states(self, variant: str, speed_kmh: float) -> PassageStates:
+        states = self.passage(variant, speed_kmh).states
+        if states is None or self.basis is None:
+            raise ValueError(
+                f"the passage of variant {variant!r} at {speed_kmh!r} km/h kept no modal states: run the "
+                "case with [output] stresses = true or modal_states = true"
+            )
+        return states
+
+    def field(
+        self,
+        variant: str,
+        speed_kmh: float,
+        t: float,
+        quantity: str = "w",
+        grid: tuple[int, int] | None = None,
+    ) -> xr.DataArray:
+        """The deflection or the bottom-fibre stress over the slab at one instant of a passage.
+
+        Args:
+            variant, speed_kmh: the passage.
+            t: time [s] since the first axle entered the slab; the field is that of the stored state
+                nearest t (not interpolated in time; ``attrs["t_s"]`` is its time). Stored states are
+                ⌊output_dt/dt⌋ steps apart and at both ends of each segment.
+            quantity: ``"w"``, the deflection [m] (downwards positive), the modal sum Σ q_k·φ_k; or
+                ``"sigma"``, the largest principal bottom-fibre stress σ1 [Pa] (tension positive), the
+                dynamic remainder in the basis plus the static stress of the tyre patches from the
+                reference model, as for ``sigma_max_MPa`` (:mod:`pavedyn.stresses`; needs stresses).
+            grid: (nx, ny) equally spaced points over the slab, edges included; None for 5 cm at most.
+
+        Returns a DataArray over (x, y) [m] with attributes ``units``, ``t_s`` and ``x_axles_m``, the axle
+        positions [m]. Needs the passage's modal states: ``[output] stresses`` or ``modal_states``.
+        """
+        import xarray as xr
+
+        from pavedyn.fields import deflection_field, field_grid, stress_field
+
+        if quantity not in ("w", "sigma"):
+            raise ValueError(f"quantity must be 'w' or 'sigma', got {quantity!r}")
+        states = self._states(variant, speed_kmh)
+        assert self.basis is not None
+        xg, yg = field_grid(self.basis.plate, grid)
+        i = states.nearest(t)
+        if quantity == "w":
+            values = deflection_field(self.basis, states.q[i], xg, yg)
+            attrs: dict[str, Any] = {"units": "m", "long_name": "deflection, downwards positive"}
+        else:
+            if self.stress_model is None or states.q_static is None:
+                raise ValueError(
+                    "quantity 'sigma' needs the stresses: run the case with [output] stresses = true"
+                )
+            q_rem = states.q[i] - states.q_static[i]
+            values = stress_field(self.stress_model, q_rem, states.P[i], states.x[i], xg, yg)
+            attrs = {"units": "Pa", "long_name": "largest principal bottom-fibre stress, tension positive"}
+        attrs |= {"t_s": float(states.t[i]), "x_axles_m": [float(v) for v in states.x[i]]}
+        return _field_array(xr, values, xg, yg, attrs)
+
+    def peak_stress_map(
+        self, variant: str | None = None, speed_kmh: float | None = None, grid: tuple[int, int] | None = None
+    ) -> xr.DataArray:
+        """The largest bottom-fibre stress σ1 [Pa] at every point of a grid over the slab over the stored
+        states of one passage (every output_dt and the segment ends); by default of the passage with the
+        largest ``sigma_max_MPa`` (the first of equal ones).
+
+        ``grid``: (nx, ny) equally spaced points (None: 5 cm at most) and a line along every wheel path,
+        where the stress under a wheel peaks. Its maximum is ``sigma_max_MPa`` of the passage to the
+        grid's resolution (tests/test_fields.py). A DataArray over (x, y) [m] with attributes
+        ``variant``, ``speed_kmh``, ``paths_m`` (wheel paths y), ``lx_m``, ``ly_m``; the coordinate-
+        aligned variable ``t_peak`` [s] gives when each point has its peak.
+        """
+        import xarray as xr
+
+        from pavedyn.fields import map_grid, peak_stress_map
+
+        model = self.stress_model
+        if model is None:
+            raise ValueError("peak_stress_map needs the stresses: run the case with [output] stresses = true")
+        if variant is None or speed_kmh is None:
+            best = max(self.passages, key=lambda p: p.summary.get("sigma_max_MPa", -np.inf))
+            variant, speed_kmh = best.variant, best.speed_kmh
+        states = self._states(variant, speed_kmh)
+        plate = model.basis.plate
+        xg, yg = map_grid(plate, model.paths, grid)
+        peak, when = peak_stress_map(model, states, xg, yg)
+        attrs = {
+            "units": "Pa",
+            "long_name": "largest principal bottom-fibre stress over the passage, tension positive",
+            "variant": variant,
+            "speed_kmh": float(speed_kmh),
+            "paths_m": list(model.paths),
+            "lx_m": plate.lx,
+            "ly_m": plate.ly,
+        }
+        out = _field_array(xr, peak, xg, yg, attrs)
+        out.coords["t_peak"] = (("x", "y"), when, {"units": "s", "long_name": "time of the peak"})
+        return out
 
     def plot_summary(self, column: str = "w_max_mm", ax: Axes | None = None) -> Axes:
         """A summary column against speed, one line per variant (delegates to :mod:`pavedyn.plotting`)."""
@@ -225,3 +410,18 @@ class StudyResult:
         from pavedyn import plotting
 
         return plotting.time_course(self.passage(variant, speed_kmh), self.axle_ids, quantity, ax=ax)
+
+
+def _field_array(
+    xr: Any,
+    values: NDArray[np.float64],
+    xg: NDArray[np.float64],
+    yg: NDArray[np.float64],
+    attrs: dict[str, Any],
+) -> xr.DataArray:
+    return xr.DataArray(
+        values,
+        dims=("x", "y"),
+        coords={"x": ("x", xg, {"units": "m"}), "y": ("y", yg, {"units": "m"})},
+        attrs=attrs,
+    )

@@ -219,9 +219,55 @@ def stress_model(
     )
 
 
-def _sigma_1(h: float, M: FloatArray) -> FloatArray:
-    """Largest principal bottom-fibre stress [Pa] of moments (…, 3) [N·m/m]."""
+def sigma_1(h: float, M: FloatArray) -> FloatArray:
+    """Largest principal bottom-fibre stress [Pa] (tension positive) of moments (…, 3) = (Mx, My, Mxy)
+    [N·m/m] of a slab of thickness h [m]."""
     return principal(*bottom_fibre_stress(M[..., 0], M[..., 1], M[..., 2], h))[0]
+
+
+def remainder(
+    model: StressModel, q: FloatArray, P: FloatArray, x: FloatArray, q_static: FloatArray | None
+) -> FloatArray:
+    """The dynamic remainder q − q_static,basis (n_t, n_modes) of the states q at the stored instants:
+    ``q_static`` the static modal response to the loads as the dynamics apply them, None for the point
+    loads P (n_t, n_axles) [N] at x (n_t, n_axles) [m]."""
+    q = np.asarray(q, dtype=float).reshape(np.shape(q)[0], -1)
+    return q - (model.point_static_response(P, x) if q_static is None else q_static)
+
+
+def moments_on_grid(
+    model: StressModel, q_rem: FloatArray, P: FloatArray, x: FloatArray, xg: FloatArray, yg: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(Mx, My, Mxy) [N·m/m] of stored states on the grid xg (nx,) × yg (ny,) [m], each (n, nx, ny):
+    the dynamic remainder q_rem (n, n_modes) in the basis plus the reference model's static response to
+    the patch loads of the axle loads P (n, n_axles) [N] at x (n, n_axles) [m], solved directly at
+    each instant (the module's decomposition; the one place it is evaluated on a grid)."""
+    static = model.static
+    f = np.stack([static.ritz_load(model.patch_loads(P[i], x[i])) for i in range(P.shape[0])])
+    c = static.solve(f)
+    dyn = model.basis.moments_grid(q_rem, xg, yg)
+    ref = static.moments_grid(c, xg, yg)
+    return dyn[0] + ref[0], dyn[1] + ref[1], dyn[2] + ref[2]
+
+
+def probe_histories(
+    model: StressModel, q: FloatArray, q_rem: FloatArray, P: FloatArray, x: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Deflection w [m] (from q itself) and largest principal bottom-fibre stress σ1 [Pa] at every
+    probe and stored instant, each (n_t, n_probes); q and q_rem (n_t, n_modes), P and x (n_t, n_axles)."""
+    basis = model.basis
+    n_t = q.shape[0]
+    w = np.zeros((n_t, len(model.probes)))
+    s = np.zeros((n_t, len(model.probes)))
+    if not model.probes:
+        return w, s
+    ref_probe = model.reference_moments(model.at_probes, P, x)  # (n_t, n_probes, 3)
+    q_grid = q.reshape((n_t, *np.shape(basis.omega2)))
+    for k, (xp, yp) in enumerate(model.probes):
+        w[:, k] = basis.deflection(q_grid, xp, yp)
+        dyn = np.stack(basis.moments_paired(q_rem, np.full(n_t, xp), np.full(n_t, yp)), axis=-1)
+        s[:, k] = sigma_1(basis.plate.h, dyn + ref_probe[:, k])
+    return w, s
 
 
 def passage_stresses(
@@ -246,7 +292,7 @@ def passage_stresses(
     q = np.asarray(q, dtype=float).reshape(np.shape(q)[0], -1)
     P, x = np.asarray(P, dtype=float), np.asarray(x, dtype=float)
     n_t = q.shape[0]
-    q_rem = q - (model.point_static_response(P, x) if q_static is None else q_static)
+    q_rem = remainder(model, q, P, x, q_static)
     # Under every axle on every path: the instant of the largest stress under a wheel.
     ref_under = model.reference_moments(model.under, P, x)  # (n_t, n_axles, n_paths, 3)
     under = np.full(n_t, -np.inf)
@@ -255,24 +301,20 @@ def passage_stresses(
         xl = np.clip(x[:, l], 0.0, plate.lx)
         for k, y in enumerate(model.paths):
             dyn = np.stack(basis.moments_paired(q_rem, xl, np.full(n_t, y)), axis=-1)
-            s1 = _sigma_1(plate.h, dyn + ref_under[:, l, k])
+            s1 = sigma_1(plate.h, dyn + ref_under[:, l, k])
             under = np.where(on[:, l], np.maximum(under, s1), under)
     out: dict[str, float] = {}
     i_max = int(np.argmax(under)) if np.isfinite(under).any() else 0
     loads = model.patch_loads(P[i_max], x[i_max])
     xg, yg = search_grid(plate, (static.M, static.N), None, loads)
-    dyn_grid = basis.moments_grid(q_rem[i_max], xg, yg)
-    ref_grid = static.moments_grid(static.static_response(loads), xg, yg)
-    peak = peak_of_moments(plate.h, xg, yg, *(d + r for d, r in zip(dyn_grid, ref_grid, strict=True)))
+    at = slice(i_max, i_max + 1)
+    moments = tuple(m[0] for m in moments_on_grid(model, q_rem[at], P[at], x[at], xg, yg))
+    peak = peak_of_moments(plate.h, xg, yg, *moments)
     out["sigma_max_MPa"] = peak.bottom * 1e-6
     out["x_sigma_max_m"] = peak.x_bottom
     out["y_sigma_max_m"] = peak.y_bottom
-    if model.probes:
-        ref_probe = model.reference_moments(model.at_probes, P, x)  # (n_t, n_probes, 3)
-        q_grid = q.reshape((n_t, *np.shape(basis.omega2)))
-        for k, (xp, yp) in enumerate(model.probes):
-            w = basis.deflection(q_grid, xp, yp)
-            dyn = np.stack(basis.moments_paired(q_rem, np.full(n_t, xp), np.full(n_t, yp)), axis=-1)
-            out[f"w_max_mm_p{k + 1}"] = float(np.max(w) * 1e3)
-            out[f"sigma_max_MPa_p{k + 1}"] = float(np.max(_sigma_1(plate.h, dyn + ref_probe[:, k])) * 1e-6)
+    w, s = probe_histories(model, q, q_rem, P, x)
+    for k in range(len(model.probes)):
+        out[f"w_max_mm_p{k + 1}"] = float(np.max(w[:, k]) * 1e3)
+        out[f"sigma_max_MPa_p{k + 1}"] = float(np.max(s[:, k]) * 1e-6)
     return out

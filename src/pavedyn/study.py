@@ -17,6 +17,7 @@ import numpy as np
 
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import InputError, NumericalBlowUpError
+from pavedyn.fields import PassageStates
 from pavedyn.integrators import (
     RawPassage,
     check_modal_step,
@@ -27,7 +28,14 @@ from pavedyn.integrators import (
 )
 from pavedyn.quasistatic import quasi_static_passage, static_modal_response
 from pavedyn.results import PassageResult, StudyResult
-from pavedyn.stresses import StressModel, StressOptions, passage_stresses, stress_model
+from pavedyn.stresses import (
+    StressModel,
+    StressOptions,
+    passage_stresses,
+    probe_histories,
+    remainder,
+    stress_model,
+)
 
 KMH = 1.0 / 3.6
 """One km/h in m/s."""
@@ -68,6 +76,8 @@ class StudySpec:
             ``stresses``, ``sigma_qs_max_MPa`` and ``daf_sigma``).
         stresses: evaluate bottom-fibre stresses and probe deflections (:mod:`pavedyn.stresses`) on
             the modal states every ``output_dt``; None for none.
+        modal_states: keep the modal states every ``output_dt`` (``PassageResult.states``, and ``q`` in
+            ``StudyResult.to_xarray``) even without stresses, which keep them anyway.
     """
 
     speeds_kmh: tuple[float, ...]
@@ -81,6 +91,7 @@ class StudySpec:
     max_step: float = 1e-3
     quasi_static: bool = False
     stresses: StressOptions | None = None
+    modal_states: bool = False
     tasks: tuple[tuple[int, int], ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -158,8 +169,10 @@ def run_passage(
         )
     if spec.stresses is not None and stresses is None:
         stresses = system_stress_model(system, spec.stresses)
-    if stresses is not None:
-        result.summary.update(_stresses(system, spec, stresses, variant, speed))
+    if stresses is not None or spec.modal_states:
+        summary, states = _stresses(system, spec, stresses, variant, speed)
+        result.summary.update(summary)
+        result = replace(result, states=states)
     if spec.quasi_static:
         qs = quasi_static_passage(system, speed, spec.dt)
         w_qs = float(qs.w_mid.max())
@@ -182,9 +195,10 @@ def system_stress_model(system: CoupledSystem, options: StressOptions) -> Stress
 
 
 def _stresses(
-    system: CoupledSystem, spec: StudySpec, model: StressModel, variant: Variant, speed: float
-) -> dict[str, float]:
-    """Stress summary of a passage from its modal states every ``output_dt``.
+    system: CoupledSystem, spec: StudySpec, model: StressModel | None, variant: Variant, speed: float
+) -> tuple[dict[str, float], PassageStates]:
+    """Stress summary of a passage from its modal states every ``output_dt`` (empty without a stress
+    model), and those states with the probe histories.
 
     The passage is integrated a second time, storing q at that interval: the summary's extremes come
     from every step of the first run, and storing q at every step would cost n_steps × n_modes.
@@ -193,7 +207,12 @@ def _stresses(
     raw = integrate(system, speed, variant.r0, spec.dt, dt_out=spec.output_dt, store_q=True)
     assert raw.q is not None
     x = raw.schedule.positions(raw.t, system.vehicle.offsets)
-    return passage_stresses(model, raw.q, raw.P, x, static_modal_response(system, raw.P, x))
+    if model is None:
+        return {}, PassageStates(raw.t, raw.q, raw.P, x)
+    q_static = static_modal_response(system, raw.P, x)
+    w, sigma = probe_histories(model, raw.q, remainder(model, raw.q, raw.P, x, q_static), raw.P, x)
+    states = PassageStates(raw.t, raw.q, raw.P, x, q_static, w, sigma)
+    return passage_stresses(model, raw.q, raw.P, x, q_static), states
 
 
 def _quasi_static_stress(system: CoupledSystem, model: StressModel, qs: RawPassage, every: float) -> float:
@@ -267,6 +286,9 @@ def run_study(
         dof_names=tuple(d.name for d in vehicle.model.dofs),
         G=tuple(float(g) for g in vehicle.G),
         attrs=dict(attrs or {}),
+        basis=system.basis,
+        stress_model=stresses,
+        modal_states=spec.modal_states,
     )
 
 

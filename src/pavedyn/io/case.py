@@ -347,6 +347,11 @@ class OutputSection(_Section):
             "side of the smallest tyre patch",
         ),
     ] = None
+    modal_states: bool = Field(
+        default=False,
+        description="also write the slab's modal coordinates q (time × mode, [m]) into histories.nc and "
+        "keep them for StudyResult.field; off by default for size (n_time × n_modes per passage)",
+    )
     quasi_static: bool = Field(
         default=False,
         description="also run every passage quasi-statically (inertia ignored) and add the columns "
@@ -482,6 +487,7 @@ class Case:
             output_dt=st.output_dt,
             quasi_static=self.model.output.quasi_static,
             stresses=self._stress_options(),
+            modal_states=self.model.output.modal_states,
         )
 
     def _stress_options(self) -> StressOptions | None:

@@ -147,7 +147,33 @@ def write_figures(
             fig = plotting.passage_figure(result.passage(v, at), result.axle_ids)
             png, _ = save_figure(fig, folder / f"passage_{v}_{at:g}kmh")
             out.append((f"Variant {v} at {at:g} km/h: time courses of the passage", png))
+    if result.stress_model is not None and result.passages:
+        out.append(write_stress_map(result, folder))
     return out
+
+
+def write_stress_map(result: StudyResult, folder: Path) -> tuple[str, Path]:
+    """The peak bottom-fibre stress map of the passage with the largest ``sigma_max_MPa``
+    (:meth:`StudyResult.peak_stress_map`) as ``stress_map_<variant>_<speed>kmh``, PNG and SVG."""
+    from pavedyn import plotting
+
+    peak = result.peak_stress_map()
+    v, at = peak.attrs["variant"], peak.attrs["speed_kmh"]
+    ax = plotting.stress_map(
+        peak["x"].values,
+        peak["y"].values,
+        peak.values,
+        peak.attrs["lx_m"],
+        peak.attrs["ly_m"],
+        peak.attrs["paths_m"],
+        title=f"Variant {v} at {at:g} km/h\nlargest bottom-fibre stress at each point over the passage",
+    )
+    png, _ = save_figure(ax.figure, folder / f"stress_map_{v}_{at:g}kmh")
+    caption = (
+        f"Variant {v} at {at:g} km/h (the passage with the largest sigma_max_MPa): the largest "
+        "bottom-fibre principal stress at each point of the slab over the passage"
+    )
+    return caption, png
 
 
 def write_study(

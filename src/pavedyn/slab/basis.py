@@ -192,7 +192,7 @@ class SineBasis:
         def field(
             a: NDArray[np.float64], A: NDArray[np.float64], B: NDArray[np.float64]
         ) -> NDArray[np.float64]:
-            return np.einsum("mp,...mn,nr->...pr", A, a, B)
+            return np.einsum("mp,...mn,nr->...pr", A, a, B, optimize=True)
 
         Mx = D * field(qa * (kx2 + nu * ky2), X, Y)
         My = D * field(qa * (ky2 + nu * kx2), X, Y)

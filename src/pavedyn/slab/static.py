@@ -175,14 +175,16 @@ class StaticSlab:
     def moments_grid(
         self, c: ArrayLike, x: ArrayLike, y: ArrayLike
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """(Mx, My, Mxy) [N·m/m] of the coefficients c (M, N) on the grid x (nx,) × y (ny,)."""
+        """(Mx, My, Mxy) [N·m/m] of the coefficients c (…, M, N) on the grid x (nx,) × y (ny,), each
+        (…, nx, ny)."""
         ca = np.asarray(c, dtype=float)
         xg, yg = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         X = [self.fx.evaluate(xg, k) for k in range(3)]
         Y = [self.fy.evaluate(yg, k) for k in range(3)]
 
         def field(i: int, j: int) -> FloatArray:
-            return np.asarray(X[i].T @ ca @ Y[j])
+            # einsum's BLAS path: a stack of states c (n, M, N) through broadcast matmul was 20× slower.
+            return np.einsum("ip,...ij,jr->...pr", X[i], ca, Y[j], optimize=True)
 
         return _moments(self.plate, field(2, 0), field(0, 2), field(1, 1))
 
