@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -122,6 +123,20 @@ class StressModel:
                 f += Pe[:, j, None] * basis.shapes_at(xc[:, j], y).T
         return f / np.ravel(np.asarray(basis.modal_mass) * np.asarray(basis.omega2))
 
+    def reference_coefficients(self, P: FloatArray, x: FloatArray) -> FloatArray:
+        """Coefficients c (n_t, M, N) [m] of the reference model's static response to the patch loads
+        of the axle loads P (n_t, n_axles) [N] at x (n_t, n_axles) [m] (:meth:`patch_loads`), by
+        superposition of :func:`unit_solutions`."""
+        static = self.static
+        Pe = _effective_loads(P, x, self.basis.plate.lx, self.margins)
+        c = np.zeros((P.shape[0], static.M * static.N))
+        for j in range(P.shape[1]):
+            a, b = self.patches[j]
+            unit = unit_solutions(static, float(a), float(b), self.paths).reshape(static.M, -1)
+            ix = static.patch_integrals(static.fx, x[:, j], float(a))  # (M, n_t)
+            c += (ix * Pe[:, j]).T @ unit
+        return c.reshape(P.shape[0], static.M, static.N)
+
     def reference_moments(self, table: FloatArray, P: FloatArray, x: FloatArray) -> FloatArray:
         """Σ_j P_j(t)·table[j](x_j(t)): a table (n_axles, n_g, …) combined with the loads P (n_t, n_axles)
         [N] at x (n_t, n_axles) [m], linearly interpolated in x; shape (n_t, …)."""
@@ -136,6 +151,19 @@ class StressModel:
             lo, hi = table[j, i0[:, j]], table[j, i0[:, j] + 1]
             out += (Pe[:, j] * (1.0 - w[:, j]))[tail] * lo + (Pe[:, j] * w[:, j])[tail] * hi
         return out
+
+
+@lru_cache(maxsize=8)
+def unit_solutions(static: StaticSlab, a: float, b: float, paths: tuple[float, ...]) -> FloatArray:
+    """Reference coefficients (M, M, N) [m per N·m] of a load of 1 N per unit of ix spread over an
+    a × b patch [m] on each of the ``paths`` (its share 1/n on each): the Ritz load of a load P at x is
+    P·ix(x) ⊗ ȳ/(a·b·n), ix the patch's x integrals and ȳ the sum of its paths' y integrals, so the
+    solutions for the M unit vectors e_i ⊗ ȳ, combined with ix(x), give every position. Cached per
+    process (a few MB each)."""
+    ybar = sum(static.patch_integrals(static.fy, np.array([y]), b)[:, 0] for y in paths)
+    unit = np.zeros((static.M, static.M, static.N))
+    unit[np.arange(static.M), np.arange(static.M)] = np.asarray(ybar) / (a * b * len(paths))
+    return static.solve(unit)
 
 
 def _effective_loads(P: FloatArray, x: FloatArray, lx: float, margins: ArrayLike) -> FloatArray:
@@ -198,13 +226,9 @@ def stress_model(
     for j in range(n_ax):
         a, b = patches[j]
         if (a, b) not in solved:  # axles with the same patch share the solution (a tandem's two)
-            # The Ritz load of a unit load at x_g is ix(x_g) ⊗ ȳ (ȳ: its paths' y integrals): the
-            # solutions for the M unit vectors e_i ⊗ ȳ, combined with ix(x_g), give every position.
             ix = static.patch_integrals(static.fx, x_grid, a)  # (M, n_g)
-            ybar = sum(static.patch_integrals(static.fy, np.array([y]), b)[:, 0] for y in paths_t)
-            unit = np.zeros((static.M, static.M, static.N))
-            unit[np.arange(static.M), np.arange(static.M)] = np.asarray(ybar) / (a * b * n_p)
-            solved[(a, b)] = np.tensordot(ix.T, static.solve(unit), axes=1)
+            unit = unit_solutions(static, float(a), float(b), paths_t)
+            solved[(a, b)] = np.tensordot(ix.T, unit, axes=1)
         c = solved[(a, b)]
         for l in range(n_ax):  # noqa: E741
             xe = np.clip(x_grid + off[j] - off[l], 0.0, plate.lx)
@@ -240,13 +264,11 @@ def moments_on_grid(
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(Mx, My, Mxy) [N·m/m] of stored states on the grid xg (nx,) × yg (ny,) [m], each (n, nx, ny):
     the dynamic remainder q_rem (n, n_modes) in the basis plus the reference model's static response to
-    the patch loads of the axle loads P (n, n_axles) [N] at x (n, n_axles) [m], solved directly at
-    each instant (the module's decomposition; the one place it is evaluated on a grid)."""
-    static = model.static
-    f = np.stack([static.ritz_load(model.patch_loads(P[i], x[i])) for i in range(P.shape[0])])
-    c = static.solve(f)
+    the patch loads of the axle loads P (n, n_axles) [N] at x (n, n_axles) [m]
+    (:meth:`StressModel.reference_coefficients`); the module's decomposition, the one place it is
+    evaluated on a grid."""
     dyn = model.basis.moments_grid(q_rem, xg, yg)
-    ref = static.moments_grid(c, xg, yg)
+    ref = model.static.moments_grid(model.reference_coefficients(P, x), xg, yg)
     return dyn[0] + ref[0], dyn[1] + ref[1], dyn[2] + ref[2]
 
 

@@ -254,7 +254,7 @@ class FreeEdgeBasis:
         Y = [self.fy.evaluate(yg, k) for k in range(3)]
 
         def field(i: int, j: int) -> FloatArray:
-            return np.einsum("ip,...ij,jr->...pr", X[i], a, Y[j])
+            return np.einsum("ip,...ij,jr->...pr", X[i], a, Y[j], optimize=True)
 
         D, nu = self.plate.D, self.plate.nu
         wxx, wyy, wxy = field(2, 0), field(0, 2), field(1, 1)
