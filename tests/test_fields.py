@@ -38,6 +38,21 @@ def run() -> StudyResult:
     return case.run()
 
 
+@pytest.fixture(scope="module")
+def free_run() -> StudyResult:
+    """The bundled free-edge case (patch contact, modal integrator) with 8×6 functions, variant b at
+    120 km/h, stresses."""
+    case = load_case("paper-free").with_values(
+        {
+            "slab.modes": [8, 6],
+            "study.speeds_kmh": [120.0],
+            "study.variants": [{"name": "b", "r0": B_STATE}],
+            "output.quasi_static": False,
+        }
+    )
+    return case.run()
+
+
 def _sine_sum(coef: np.ndarray, x: np.ndarray, y: np.ndarray, lx: float, ly: float) -> np.ndarray:
     """Σ coef_mn·sin(mπx/lx)·sin(nπy/ly) on the grid x × y, written out here (MODEL.md §2)."""
     M, N = coef.shape
@@ -144,10 +159,13 @@ neighbouring axle's gradient), so another stored instant can peak a little highe
 (rear tandem wheel at x = 1.695 m, peak at 1.703 m, 1.18079 against 1.18058 MPa)."""
 
 
-def test_peak_map_contains_the_summary_peak(run: StudyResult) -> None:
+@pytest.mark.parametrize("which", ["run", "free_run"], ids=["simply supported", "free edges"])
+def test_peak_map_contains_the_summary_peak(which: str, request: pytest.FixtureRequest) -> None:
     """On a grid through the summary's own lines (4 per static function along x, the wheel path across)
     the map holds the summary's point at the summary's instant: there it equals sigma_max_MPa to
-    round-off (1e-9); elsewhere it exceeds it by SUMMARY_INSTANT at most."""
+    round-off (1e-9); elsewhere it exceeds it by SUMMARY_INSTANT at most. On the free slab the peak is
+    at the transverse edge x = 0 as the patch rolls on (a grid line)."""
+    run: StudyResult = request.getfixturevalue(which)
     p = run.passages[0]
     s_max = p.summary["sigma_max_MPa"] * 1e6
     assert run.stress_model is not None
@@ -158,7 +176,7 @@ def test_peak_map_contains_the_summary_peak(run: StudyResult) -> None:
     fine = run.peak_stress_map(grid=(4 * M_s + 1, 2))
     at = fine.sel(x=fine["x"].values[round(k)], y=p.summary["y_sigma_max_m"])
     assert abs(float(at) - s_max) <= 1e-9 * s_max
-    assert s_max <= float(fine.max()) <= s_max * (1.0 + SUMMARY_INSTANT)
+    assert s_max * (1.0 - 1e-9) <= float(fine.max()) <= s_max * (1.0 + SUMMARY_INSTANT)
 
 
 def test_peak_map_on_the_default_grid_meets_sigma_max_to_its_resolution(run: StudyResult) -> None:

@@ -17,8 +17,11 @@ at the probes; a passage then combines the tables with the loads P_j(t) at all s
 Each axle's contact patch is fixed: the given ``patch``, or the square of area G_j/p of its static load
 G_j (its share on each wheel path) and the tyre pressure p; a dynamic load changes the contact
 pressure, not the area. The largest stress over the slab is searched on a grid at the instant of the
-largest stress under a wheel, with the reference model solved there directly. Deflections at the
-probes are taken from q itself.
+largest stress under a wheel, with the reference response there superposed from the same unit
+solutions the tables are built from (:func:`unit_solutions`), exact rather than interpolated in x.
+Deflections at the probes are taken from q itself. :func:`moments_on_grid` is the one evaluation of
+the stress on a grid (the summary's search, the fields and the peak-stress map of :mod:`pavedyn.fields`);
+:func:`probe_histories` the one at the probes.
 """
 
 from __future__ import annotations
