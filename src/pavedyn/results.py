@@ -111,7 +111,7 @@ class PassageResult:
     w_mid: NDArray[np.float64]
     F: NDArray[np.float64]
     r: NDArray[np.float64]
-    states: PassageStates | None = None
+    states: PassageStates | None = field(default=None, repr=False)
 
     @classmethod
     def from_raw(
@@ -158,8 +158,8 @@ class StudyResult:
     dof_names: tuple[str, ...]
     G: tuple[float, ...]
     attrs: dict[str, Any] = field(default_factory=dict)
-    basis: ModalBasis | None = None
-    stress_model: StressModel | None = None
+    basis: ModalBasis | None = field(default=None, repr=False)
+    stress_model: StressModel | None = field(default=None, repr=False)
     modal_states: bool = False
 
     @property
