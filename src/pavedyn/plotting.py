@@ -138,7 +138,7 @@ def stress_map(
     for k, yp in enumerate(paths):
         ax.plot([0.0, lx], [yp, yp], color="w", ls="--", lw=1.0, label="wheel path" if k == 0 else None)
     i, j = np.unravel_index(int(np.argmax(s)), s.shape)
-    ax.plot(xs[i], ys[j], "r+", ms=10, mew=2, label=f"max {s[i, j]:.3f} MPa")
+    ax.plot(xs[i], ys[j], "r+", ms=10, mew=2, clip_on=False, label=f"max {s[i, j]:.3f} MPa")
     ax.set_xlabel("x along the slab [m]")
     ax.set_ylabel("y across the slab [m]")
     ax.set_aspect("equal")
