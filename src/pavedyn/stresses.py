@@ -17,8 +17,11 @@ at the probes; a passage then combines the tables with the loads P_j(t) at all s
 Each axle's contact patch is fixed: the given ``patch``, or the square of area G_j/p of its static load
 G_j (its share on each wheel path) and the tyre pressure p; a dynamic load changes the contact
 pressure, not the area. The largest stress over the slab is searched on a grid at the instant of the
-largest stress under a wheel, with the reference model solved there directly. Deflections at the
-probes are taken from q itself.
+largest stress under a wheel, with the reference response there superposed from the same unit
+solutions the tables are built from (:func:`unit_solutions`), exact rather than interpolated in x.
+Deflections at the probes are taken from q itself. :func:`moments_on_grid` is the one evaluation of
+the stress on a grid (the summary's search, the fields and the peak-stress map of :mod:`pavedyn.fields`);
+:func:`probe_histories` the one at the probes.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -122,6 +126,20 @@ class StressModel:
                 f += Pe[:, j, None] * basis.shapes_at(xc[:, j], y).T
         return f / np.ravel(np.asarray(basis.modal_mass) * np.asarray(basis.omega2))
 
+    def reference_coefficients(self, P: FloatArray, x: FloatArray) -> FloatArray:
+        """Coefficients c (n_t, M, N) [m] of the reference model's static response to the patch loads
+        of the axle loads P (n_t, n_axles) [N] at x (n_t, n_axles) [m] (:meth:`patch_loads`), by
+        superposition of :func:`unit_solutions`."""
+        static = self.static
+        Pe = _effective_loads(P, x, self.basis.plate.lx, self.margins)
+        c = np.zeros((P.shape[0], static.M * static.N))
+        for j in range(P.shape[1]):
+            a, b = self.patches[j]
+            unit = unit_solutions(static, float(a), float(b), self.paths).reshape(static.M, -1)
+            ix = static.patch_integrals(static.fx, x[:, j], float(a))  # (M, n_t)
+            c += (ix * Pe[:, j]).T @ unit
+        return c.reshape(P.shape[0], static.M, static.N)
+
     def reference_moments(self, table: FloatArray, P: FloatArray, x: FloatArray) -> FloatArray:
         """Σ_j P_j(t)·table[j](x_j(t)): a table (n_axles, n_g, …) combined with the loads P (n_t, n_axles)
         [N] at x (n_t, n_axles) [m], linearly interpolated in x; shape (n_t, …)."""
@@ -136,6 +154,19 @@ class StressModel:
             lo, hi = table[j, i0[:, j]], table[j, i0[:, j] + 1]
             out += (Pe[:, j] * (1.0 - w[:, j]))[tail] * lo + (Pe[:, j] * w[:, j])[tail] * hi
         return out
+
+
+@lru_cache(maxsize=8)
+def unit_solutions(static: StaticSlab, a: float, b: float, paths: tuple[float, ...]) -> FloatArray:
+    """Reference coefficients (M, M, N) [m per N·m] of a load of 1 N per unit of ix spread over an
+    a × b patch [m] on each of the ``paths`` (its share 1/n on each): the Ritz load of a load P at x is
+    P·ix(x) ⊗ ȳ/(a·b·n), ix the patch's x integrals and ȳ the sum of its paths' y integrals, so the
+    solutions for the M unit vectors e_i ⊗ ȳ, combined with ix(x), give every position. Cached per
+    process (a few MB each)."""
+    ybar = sum(static.patch_integrals(static.fy, np.array([y]), b)[:, 0] for y in paths)
+    unit = np.zeros((static.M, static.M, static.N))
+    unit[np.arange(static.M), np.arange(static.M)] = np.asarray(ybar) / (a * b * len(paths))
+    return static.solve(unit)
 
 
 def _effective_loads(P: FloatArray, x: FloatArray, lx: float, margins: ArrayLike) -> FloatArray:
@@ -198,13 +229,9 @@ def stress_model(
     for j in range(n_ax):
         a, b = patches[j]
         if (a, b) not in solved:  # axles with the same patch share the solution (a tandem's two)
-            # The Ritz load of a unit load at x_g is ix(x_g) ⊗ ȳ (ȳ: its paths' y integrals): the
-            # solutions for the M unit vectors e_i ⊗ ȳ, combined with ix(x_g), give every position.
             ix = static.patch_integrals(static.fx, x_grid, a)  # (M, n_g)
-            ybar = sum(static.patch_integrals(static.fy, np.array([y]), b)[:, 0] for y in paths_t)
-            unit = np.zeros((static.M, static.M, static.N))
-            unit[np.arange(static.M), np.arange(static.M)] = np.asarray(ybar) / (a * b * n_p)
-            solved[(a, b)] = np.tensordot(ix.T, static.solve(unit), axes=1)
+            unit = unit_solutions(static, float(a), float(b), paths_t)
+            solved[(a, b)] = np.tensordot(ix.T, unit, axes=1)
         c = solved[(a, b)]
         for l in range(n_ax):  # noqa: E741
             xe = np.clip(x_grid + off[j] - off[l], 0.0, plate.lx)
@@ -219,9 +246,53 @@ def stress_model(
     )
 
 
-def _sigma_1(h: float, M: FloatArray) -> FloatArray:
-    """Largest principal bottom-fibre stress [Pa] of moments (…, 3) [N·m/m]."""
+def sigma_1(h: float, M: FloatArray) -> FloatArray:
+    """Largest principal bottom-fibre stress [Pa] (tension positive) of moments (…, 3) = (Mx, My, Mxy)
+    [N·m/m] of a slab of thickness h [m]."""
     return principal(*bottom_fibre_stress(M[..., 0], M[..., 1], M[..., 2], h))[0]
+
+
+def remainder(
+    model: StressModel, q: FloatArray, P: FloatArray, x: FloatArray, q_static: FloatArray | None
+) -> FloatArray:
+    """The dynamic remainder q − q_static,basis (n_t, n_modes) of the states q at the stored instants:
+    ``q_static`` the static modal response to the loads as the dynamics apply them, None for the point
+    loads P (n_t, n_axles) [N] at x (n_t, n_axles) [m]."""
+    q = np.asarray(q, dtype=float).reshape(np.shape(q)[0], -1)
+    return q - (model.point_static_response(P, x) if q_static is None else q_static)
+
+
+def moments_on_grid(
+    model: StressModel, q_rem: FloatArray, P: FloatArray, x: FloatArray, xg: FloatArray, yg: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(Mx, My, Mxy) [N·m/m] of stored states on the grid xg (nx,) × yg (ny,) [m], each (n, nx, ny):
+    the dynamic remainder q_rem (n, n_modes) in the basis plus the reference model's static response to
+    the patch loads of the axle loads P (n, n_axles) [N] at x (n, n_axles) [m]
+    (:meth:`StressModel.reference_coefficients`); the module's decomposition, the one place it is
+    evaluated on a grid."""
+    dyn = model.basis.moments_grid(q_rem, xg, yg)
+    ref = model.static.moments_grid(model.reference_coefficients(P, x), xg, yg)
+    return dyn[0] + ref[0], dyn[1] + ref[1], dyn[2] + ref[2]
+
+
+def probe_histories(
+    model: StressModel, q: FloatArray, q_rem: FloatArray, P: FloatArray, x: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Deflection w [m] (from q itself) and largest principal bottom-fibre stress σ1 [Pa] at every
+    probe and stored instant, each (n_t, n_probes); q and q_rem (n_t, n_modes), P and x (n_t, n_axles)."""
+    basis = model.basis
+    n_t = q.shape[0]
+    w = np.zeros((n_t, len(model.probes)))
+    s = np.zeros((n_t, len(model.probes)))
+    if not model.probes:
+        return w, s
+    ref_probe = model.reference_moments(model.at_probes, P, x)  # (n_t, n_probes, 3)
+    q_grid = q.reshape((n_t, *np.shape(basis.omega2)))
+    for k, (xp, yp) in enumerate(model.probes):
+        w[:, k] = basis.deflection(q_grid, xp, yp)
+        dyn = np.stack(basis.moments_paired(q_rem, np.full(n_t, xp), np.full(n_t, yp)), axis=-1)
+        s[:, k] = sigma_1(basis.plate.h, dyn + ref_probe[:, k])
+    return w, s
 
 
 def passage_stresses(
@@ -246,7 +317,7 @@ def passage_stresses(
     q = np.asarray(q, dtype=float).reshape(np.shape(q)[0], -1)
     P, x = np.asarray(P, dtype=float), np.asarray(x, dtype=float)
     n_t = q.shape[0]
-    q_rem = q - (model.point_static_response(P, x) if q_static is None else q_static)
+    q_rem = remainder(model, q, P, x, q_static)
     # Under every axle on every path: the instant of the largest stress under a wheel.
     ref_under = model.reference_moments(model.under, P, x)  # (n_t, n_axles, n_paths, 3)
     under = np.full(n_t, -np.inf)
@@ -255,24 +326,20 @@ def passage_stresses(
         xl = np.clip(x[:, l], 0.0, plate.lx)
         for k, y in enumerate(model.paths):
             dyn = np.stack(basis.moments_paired(q_rem, xl, np.full(n_t, y)), axis=-1)
-            s1 = _sigma_1(plate.h, dyn + ref_under[:, l, k])
+            s1 = sigma_1(plate.h, dyn + ref_under[:, l, k])
             under = np.where(on[:, l], np.maximum(under, s1), under)
     out: dict[str, float] = {}
     i_max = int(np.argmax(under)) if np.isfinite(under).any() else 0
     loads = model.patch_loads(P[i_max], x[i_max])
     xg, yg = search_grid(plate, (static.M, static.N), None, loads)
-    dyn_grid = basis.moments_grid(q_rem[i_max], xg, yg)
-    ref_grid = static.moments_grid(static.static_response(loads), xg, yg)
-    peak = peak_of_moments(plate.h, xg, yg, *(d + r for d, r in zip(dyn_grid, ref_grid, strict=True)))
+    at = slice(i_max, i_max + 1)
+    moments = tuple(m[0] for m in moments_on_grid(model, q_rem[at], P[at], x[at], xg, yg))
+    peak = peak_of_moments(plate.h, xg, yg, *moments)
     out["sigma_max_MPa"] = peak.bottom * 1e-6
     out["x_sigma_max_m"] = peak.x_bottom
     out["y_sigma_max_m"] = peak.y_bottom
-    if model.probes:
-        ref_probe = model.reference_moments(model.at_probes, P, x)  # (n_t, n_probes, 3)
-        q_grid = q.reshape((n_t, *np.shape(basis.omega2)))
-        for k, (xp, yp) in enumerate(model.probes):
-            w = basis.deflection(q_grid, xp, yp)
-            dyn = np.stack(basis.moments_paired(q_rem, np.full(n_t, xp), np.full(n_t, yp)), axis=-1)
-            out[f"w_max_mm_p{k + 1}"] = float(np.max(w) * 1e3)
-            out[f"sigma_max_MPa_p{k + 1}"] = float(np.max(_sigma_1(plate.h, dyn + ref_probe[:, k])) * 1e-6)
+    w, s = probe_histories(model, q, q_rem, P, x)
+    for k in range(len(model.probes)):
+        out[f"w_max_mm_p{k + 1}"] = float(np.max(w[:, k]) * 1e3)
+        out[f"sigma_max_MPa_p{k + 1}"] = float(np.max(s[:, k]) * 1e-6)
     return out

@@ -24,6 +24,7 @@ from pavedyn.text import plural
 
 if TYPE_CHECKING:
     from pavedyn.coupling import CoupledSystem
+    from pavedyn.fields import PassageStates
     from pavedyn.integrators import RawPassage
     from pavedyn.slab.deflection import PeakDeflection
     from pavedyn.stresses import StressModel, StressOptions
@@ -70,6 +71,8 @@ class StudySpec:
             ``stresses``, ``sigma_qs_max_MPa`` and ``daf_sigma``).
         stresses: evaluate bottom-fibre stresses and probe deflections (:mod:`pavedyn.stresses`) on
             the modal states every ``output_dt``; None for none.
+        modal_states: keep the modal states every ``output_dt`` (``PassageResult.states``, and ``q`` in
+            ``StudyResult.to_xarray``) even without stresses, which keep them anyway.
     """
 
     speeds_kmh: tuple[float, ...]
@@ -83,6 +86,7 @@ class StudySpec:
     max_step: float = 1e-3
     quasi_static: bool = False
     stresses: StressOptions | None = None
+    modal_states: bool = False
     tasks: tuple[tuple[int, int], ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -147,8 +151,10 @@ def run_passage(
         )
     if spec.stresses is not None and stresses is None:
         stresses = system_stress_model(system, spec.stresses)
-    if stresses is not None:
-        result.summary.update(_stresses(system, stresses, on_grid))
+    if stresses is not None or spec.modal_states:
+        summary, states = _stresses(system, stresses, on_grid)
+        result.summary.update(summary)
+        result = replace(result, states=states)
     if spec.quasi_static:
         from pavedyn.quasistatic import quasi_static_passage
 
@@ -253,15 +259,24 @@ def system_stress_model(system: CoupledSystem, options: StressOptions) -> Stress
     return stress_model(system.basis, system.paths, v.offsets, v.G, options, spread=spread)
 
 
-def _stresses(system: CoupledSystem, model: StressModel, raw: RawPassage) -> dict[str, float]:
-    """Stress summary of a passage from its modal states every ``output_dt`` (``raw``: the passage
-    observed where q was stored, :meth:`RawPassage.at_q`)."""
+def _stresses(
+    system: CoupledSystem, model: StressModel | None, raw: RawPassage
+) -> tuple[dict[str, float], PassageStates]:
+    """Stress summary of a passage from its modal states every ``output_dt`` (empty without a stress
+    model), and those states with the probe histories (``raw``: the passage observed where q was
+    stored, :meth:`RawPassage.at_q`)."""
+    from pavedyn.fields import PassageStates
     from pavedyn.quasistatic import static_modal_response
-    from pavedyn.stresses import passage_stresses
+    from pavedyn.stresses import passage_stresses, probe_histories, remainder
 
     assert raw.q is not None
     x = raw.schedule.positions(raw.t, system.vehicle.offsets)
-    return passage_stresses(model, raw.q, raw.P, x, static_modal_response(system, raw.P, x))
+    if model is None:
+        return {}, PassageStates(raw.t, raw.q, raw.P, x)
+    q_static = static_modal_response(system, raw.P, x)
+    w, sigma = probe_histories(model, raw.q, remainder(model, raw.q, raw.P, x, q_static), raw.P, x)
+    states = PassageStates(raw.t, raw.q, raw.P, x, q_static, w, sigma)
+    return passage_stresses(model, raw.q, raw.P, x, q_static), states
 
 
 def _quasi_static_stress(system: CoupledSystem, model: StressModel, qs: RawPassage, every: float) -> float:
@@ -338,6 +353,9 @@ def run_study(
         dof_names=tuple(d.name for d in vehicle.model.dofs),
         G=tuple(float(g) for g in vehicle.G),
         attrs=dict(attrs or {}),
+        basis=system.basis,
+        stress_model=stresses,
+        modal_states=spec.modal_states,
     )
 
 
