@@ -25,5 +25,5 @@ def test_issue_example_case_runs_and_writes_its_outputs(tmp_path: Path) -> None:
     assert resolved["vehicle"]["k2"] == 800.0e3
     assert resolved["study"]["variants"][0]["r0"] == [-0.01, 0.003, 0.0, 0.0, 0.0]
     # The time courses are drawn at the speed nearest 60 km/h.
-    for name in ("histories.nc", "run.json", "figures/speed_a.png", "figures/passage_a_15kmh.svg"):
+    for name in ("histories.nc", "run.json", "figures/speed.png", "figures/passage_15kmh.svg"):
         assert (out / name).is_file(), name

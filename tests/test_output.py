@@ -57,7 +57,7 @@ def test_files(run_dir: Path) -> None:
         "summary.csv",
     ]
     figures = sorted(p.name for p in (run_dir / "figures").iterdir())
-    stems = ["passage_a_100kmh", "passage_b_100kmh", "speed_a", "speed_b"]
+    stems = ["passage_100kmh", "speed"]  # every variant in one figure
     assert figures == sorted(f"{s}.{ext}" for s in stems for ext in ("png", "svg"))
 
 

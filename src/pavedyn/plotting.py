@@ -1,12 +1,15 @@
-"""Figures. Each function takes ``ax=None`` (a new figure then), returns the Axes and never shows.
+"""Figures. The panel functions take ``ax=None`` (a new pyplot figure then), return the Axes and never
+show; the figure functions (:func:`speeds_figure`, :func:`passages_figure`) build a whole
+``matplotlib.figure.Figure`` without pyplot, for files (draw them inside ``matplotlib.rc_context(STYLE)``).
 
 matplotlib is imported inside the functions so that the rest of pavedyn does not need it.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -17,20 +20,71 @@ if TYPE_CHECKING:
 
     from pavedyn.results import PassageResult
 
-LABELS = {
-    "w_max_mm": "max mid-slab deflection w_max [mm]",
-    "w_min_mm": "min mid-slab deflection [mm]",
+_COLUMN_LABELS: tuple[tuple[str, str], ...] = (
+    # (summary column as a regular expression, its label; {0} is the axle or probe number)
+    (r"variant", "variant"),
+    (r"speed_kmh", "speed [km/h]"),
+    (r"w_max_mm", "w max [mm]"),
+    (r"w_min_mm", "w min [mm]"),
+    (r"t_w_max_s", "time of w max [s]"),
+    (r"dF(\d+)_kN", "ΔF{0} [kN]"),
+    (r"Fmax(\d+)_kN", "F{0} max [kN]"),
+    (r"Fmin(\d+)_kN", "F{0} min [kN]"),
+    (r"stdF(\d+)_kN", "std F{0} [kN]"),
+    (r"dlc(\d+)", "DLC{0} [–]"),
+    (r"P_peak(\d+)_kN", "peak load P{0} [kN]"),
+    (r"w_wheel_max_mm", "w max under the wheels [mm]"),
+    (r"w_slab_max_mm", "w max over the slab [mm]"),
+    (r"sigma_max_MPa", "σ max [MPa]"),
+    (r"x_sigma_max_m", "x of σ max [m]"),
+    (r"y_sigma_max_m", "y of σ max [m]"),
+    (r"w_max_mm_p(\d+)", "w max at probe {0} [mm]"),
+    (r"sigma_max_MPa_p(\d+)", "σ max at probe {0} [MPa]"),
+    (r"w_qs_max_mm", "quasi-static w max [mm]"),
+    (r"sigma_qs_max_MPa", "quasi-static σ max [MPa]"),
+    (r"daf_w", "DAF of w [–]"),
+    (r"daf_sigma", "DAF of σ [–]"),
+    (r"duration_s", "duration [s]"),
+    (r"steps", "steps"),
+)
+_UNITS = {"mm": "mm", "kN": "kN", "MPa": "MPa", "m": "m", "s": "s", "kmh": "km/h", "pct": "%", "N": "N"}
+
+
+def column_label(column: str) -> str:
+    """A readable label with its unit for a summary column (``"dF3_kN"`` → ``"ΔF3 [kN]"``), for the
+    figures' axes and the report's table headers; an unknown column is spelled out from its unit
+    suffix (``"w_edge_max_mm"`` → ``"w edge max [mm]"``)."""
+    for pattern, label in _COLUMN_LABELS:
+        if m := re.fullmatch(pattern, column):
+            return label.format(*m.groups())
+    stem, _, unit = column.rpartition("_")
+    if stem and unit in _UNITS:
+        return f"{stem.replace('_', ' ')} [{_UNITS[unit]}]"
+    return column.replace("_", " ")
+
+
+# Okabe–Ito colours (distinguishable with the common colour-vision deficiencies), one per variant.
+COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000")
+MARKERS = ("o", "s", "^", "v", "D", "P", "X")
+REFERENCE: dict[str, Any] = {"color": "0.25", "ls": "--", "lw": 1.0}
+PAPER_LABEL = "paper (reported extreme)"
+
+STYLE: dict[str, Any] = {
+    "font.size": 9.0,
+    "axes.titlesize": 9.0,
+    "axes.labelsize": 9.0,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "axes.grid": True,
+    "grid.alpha": 0.35,
+    "grid.linewidth": 0.6,
+    "legend.frameon": False,
+    "legend.fontsize": 8.5,
+    "lines.linewidth": 1.3,
+    "svg.fonttype": "none",  # text stays text: smaller files, written faster
+    "svg.hashsalt": "pavedyn",  # the same figure gives the same SVG
 }
-
-
-def _label(column: str) -> str:
-    if column in LABELS:
-        return LABELS[column]
-    if column.startswith("dF") and column.endswith("_kN"):
-        return f"dispersion of contact force ΔF{column[2:-3]} [kN]"
-    if column.startswith("stdF") and column.endswith("_kN"):
-        return f"std of contact force F{column[4:-3]} [kN]"
-    return column
+"""rcParams of the written figures (applied with ``matplotlib.rc_context`` around drawing and saving)."""
 
 
 def _axes(ax: Axes | None) -> Axes:
@@ -52,7 +106,7 @@ def summary_vs_speed(
             continue
         ax.plot(rows["speed_kmh"], rows[column], marker="o", ms=3, label=f"variant {name}")
     ax.set_xlabel("speed [km/h]")
-    ax.set_ylabel(_label(column))
+    ax.set_ylabel(column_label(column))
     ax.grid(True, alpha=0.3)
     ax.legend()
     return ax
@@ -79,20 +133,208 @@ def time_course(
     return ax
 
 
-def study_figure(summary: pd.DataFrame, variant: str, axle_ids: Sequence[int]) -> Figure:
-    """The paper's Figs. 4–7 (variant a) or 8–11 (variant b): w_max and ΔF_j against speed."""
-    import matplotlib.pyplot as plt
+Reported = tuple[str, str, float, float]
+"""A published extreme to overlay: (variant, summary column, speed [km/h], value in the column's unit)."""
+
+
+def _grid(
+    n: int, ncols: int, panel_h: float, *, width: float = 10.0, top: float = 0.75, sharex: bool = True
+) -> tuple[Figure, list[Axes]]:
+    """A figure of ``n`` panels on ``ncols`` columns with fixed margins [in] (no layout engine: solving
+    constrained layout cost more than drawing), x tick labels and the x label only on the lowest panel
+    of each column. Made without pyplot: nothing is registered, nothing needs closing."""
+    from matplotlib.figure import Figure
+
+    left, right, bottom, wgap, hgap = 0.8, 0.2, 0.5, 0.85, 0.5
+    nrows = -(-n // ncols)
+    panel_w = (width - left - right - (ncols - 1) * wgap) / ncols
+    height = top + bottom + nrows * panel_h + (nrows - 1) * hgap
+    fig = Figure(figsize=(width, height))
+    grid = fig.subplots(nrows, ncols, sharex=sharex, squeeze=False)
+    fig.subplots_adjust(
+        left=left / width,
+        right=1.0 - right / width,
+        bottom=bottom / height,
+        top=1.0 - top / height,
+        wspace=wgap / panel_w,
+        hspace=hgap / panel_h,
+    )
+    flat = list(grid.flat)
+    for ax in flat[n:]:
+        ax.set_visible(False)
+    for i, ax in enumerate(flat[:n]):
+        if i + ncols >= n:  # the lowest panel of its column
+            ax.xaxis.set_tick_params(labelbottom=True)
+    return fig, flat[:n]
+
+
+def _heading(fig: Figure, title: str, handles: dict[str, Any]) -> None:
+    """Title and one legend for the whole figure, above the panels."""
+    width, height = fig.get_size_inches()
+    x = 0.8 / width
+    fig.text(x, 1.0 - 0.1 / height, title, ha="left", va="top", fontsize=10.5, fontweight="bold")
+    fig.legend(
+        list(handles.values()),
+        list(handles.keys()),
+        loc="upper left",
+        bbox_to_anchor=(x, 1.0 - 0.33 / height),
+        ncol=min(len(handles), 5),
+        borderaxespad=0.0,
+        handlelength=2.0,
+        columnspacing=1.6,
+    )
+
+
+def _include_zero(ax: Axes) -> None:
+    """Extend the y range to 0 (with some room beyond the data on the other side), so that a variation
+    of a few per cent looks like a few per cent."""
+    lo, hi = ax.get_ylim()
+    if lo > 0.0:
+        ax.set_ylim(0.0, hi + 0.06 * (hi - lo) + 0.04 * hi)
+    elif hi < 0.0:
+        ax.set_ylim(lo - 0.06 * (hi - lo) + 0.04 * lo, 0.0)
+
+
+def _around(ax: Axes, reference: float, share: float) -> None:
+    """Extend the y range to at least ``reference`` ± ``share``·|``reference``|: a variation of 4 % of
+    the reference then spans at most 4 % / (2·``share``) of the axis instead of all of it."""
+    lo, hi = ax.get_ylim()
+    half = share * abs(reference)
+    ax.set_ylim(min(lo, reference - half), max(hi, reference + half))
+
+
+def speeds_figure(
+    summary: pd.DataFrame,
+    axle_ids: Sequence[int],
+    G: Sequence[float],
+    reported: Sequence[Reported] = (),
+) -> Figure:
+    """Extremes of each passage against speed, every variant in one figure: w_max and ΔF_j (the paper's
+    Figs. 4–11), σ_max with stresses, the DAFs with quasi-static data. Each y range includes 0 (1 for a
+    DAF) and the static reference; ``reported`` values are overlaid as markers (the paper's, say).
+
+    Args:
+        summary: the study's summary table.
+        axle_ids: the vehicle's axle ids.
+        G: static axle loads [N], in the order of ``axle_ids``.
+        reported: published extremes to overlay, labelled ``PAPER_LABEL``.
+    """
+    from matplotlib.lines import Line2D
 
     columns = ["w_max_mm", *[f"dF{a}_kN" for a in axle_ids]]
-    ncols = 2
-    nrows = int(np.ceil(len(columns) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(10.0, 3.6 * nrows), layout="constrained", squeeze=False)
-    for ax, col in zip(axes.flat, columns, strict=False):
-        summary_vs_speed(summary, col, ax=ax, variants=[variant])
-        ax.get_legend().remove()
-    for ax in list(axes.flat)[len(columns) :]:
-        ax.set_visible(False)
-    fig.suptitle(f"Variant {variant}: maxima over each passage against speed")
+    references = {"w_max_mm": "w_qs_max_mm", "sigma_max_MPa": "sigma_qs_max_MPa"}
+    if "sigma_max_MPa" in summary:
+        columns.append("sigma_max_MPa")
+    dafs = [c for c in ("daf_w", "daf_sigma") if c in summary]
+    n = len(columns) + (1 if dafs else 0)
+    fig, axes = _grid(n, 2, 2.6, top=0.85)
+    handles: dict[str, Any] = {}
+    groups = list(summary.groupby("variant", sort=False))
+    colour = {name: COLOURS[i % len(COLOURS)] for i, (name, _) in enumerate(groups)}
+    titles = {
+        "w_max_mm": "largest mid-slab deflection over the passage",
+        "sigma_max_MPa": "largest bottom-fibre principal stress over the slab and the passage",
+    }
+    for j, a in enumerate(axle_ids):
+        titles[f"dF{a}_kN"] = (
+            f"axle {a}: ΔF{a} = max F{a} − min F{a}  (static load G{a} = {G[j] * 1e-3:.1f} kN)"
+        )
+    for ax, col in zip(axes, columns, strict=False):
+        for i, (name, rows) in enumerate(groups):
+            (line,) = ax.plot(
+                rows["speed_kmh"], rows[col], color=colour[name], marker=MARKERS[i % len(MARKERS)], ms=3.5
+            )
+            handles.setdefault(f"variant {name}", line)
+        ref = references.get(col)
+        if ref in summary:
+            first = groups[0][1]
+            (line,) = ax.plot(first["speed_kmh"], first[ref], **REFERENCE)
+            handles.setdefault("quasi-static (static loads moving)", line)
+        for variant, column, speed, value in reported:
+            if column == col and variant in colour:
+                ax.plot(
+                    speed, value, ls="none", marker="D", ms=6.5, mfc="white", mec=colour[variant], mew=1.5
+                )
+                handles.setdefault(
+                    PAPER_LABEL,
+                    Line2D([], [], ls="none", marker="D", ms=6.5, mfc="white", mec="0.3", mew=1.5),
+                )
+        _include_zero(ax)
+        ax.set_ylabel(column_label(col))
+        ax.set_title(titles[col], loc="left")
+    if dafs:
+        ax = axes[-1]
+        for name, rows in groups:
+            for col, ls in zip(dafs, ("-", ":"), strict=False):
+                (line,) = ax.plot(rows["speed_kmh"], rows[col], color=colour[name], ls=ls)
+                handles.setdefault(f"variant {name}", line)
+        ax.axhline(1.0, **REFERENCE)
+        _around(ax, 1.0, 0.1)
+        ax.set_ylabel("DAF [–]")
+        ax.set_title(
+            "dynamic amplification: "
+            + ", ".join(
+                f"{column_label(c).removesuffix(' [–]')} ({'solid' if k == 0 else 'dotted'})"
+                for k, c in enumerate(dafs)
+            ),
+            loc="left",
+        )
+    for ax in axes:
+        if ax.xaxis.get_tick_params()["labelbottom"]:
+            ax.set_xlabel("speed [km/h]")
+    _heading(fig, "Extremes of each passage against speed", handles)
+    return fig
+
+
+def passages_figure(passages: Sequence[PassageResult], axle_ids: Sequence[int], G: Sequence[float]) -> Figure:
+    """Time courses of passages at one speed (one line per variant): the mid-slab deflection (its y range
+    from 0) and each contact force, with the static load −G_j as reference line (its y range at least
+    −G_j ± 15 %), the interval
+    each axle is on the slab shaded on its force, and its entry and exit marked above the deflection.
+
+    Args:
+        passages: passages at the same speed (their schedules are the same).
+        axle_ids: the vehicle's axle ids.
+        G: static axle loads [N], in the order of ``axle_ids``.
+    """
+    from matplotlib.patches import Patch
+
+    first = passages[0]
+    fig, axes = _grid(1 + len(axle_ids), 1, 1.45, top=1.0)
+    handles: dict[str, Any] = {}
+    for i, p in enumerate(passages):
+        c = COLOURS[i % len(COLOURS)]
+        (line,) = axes[0].plot(p.t, p.w_mid * 1e3, color=c)
+        handles.setdefault(f"variant {p.variant}", line)
+        for j, ax in enumerate(axes[1:]):
+            ax.plot(p.t, p.F[:, j] * 1e-3, color=c)
+    w_qs = first.summary.get("w_qs_max_mm")
+    if w_qs is not None:
+        handles.setdefault("quasi-static w max", axes[0].axhline(w_qs, **REFERENCE))
+    axes[0].set_ylabel("w mid-slab [mm]")
+    for j, (a, ax) in enumerate(zip(axle_ids, axes[1:], strict=True)):
+        handles.setdefault("static load −G", ax.axhline(-G[j] * 1e-3, **REFERENCE))
+        ax.set_ylabel(f"F{a} [kN]")
+    marks = axes[0].get_xaxis_transform()
+    for j, (a, ax) in enumerate(zip(axle_ids, axes[1:], strict=True)):
+        if j >= first.on_slab_s.shape[0] or not np.all(np.isfinite(first.on_slab_s[j])):
+            continue
+        t_in, t_out = first.on_slab_s[j]
+        ax.axvspan(t_in, t_out, color="0.9", lw=0, zorder=0)
+        handles.setdefault("axle on the slab", Patch(color="0.9"))
+        for t, what in ((t_in, "in"), (t_out, "out")):
+            axes[0].axvline(t, color="0.55", lw=0.8, ls=":")
+            axes[0].text(
+                t, 1.02, f"{a} {what}", transform=marks, ha="center", va="bottom", fontsize=7, color="0.3"
+            )
+    _include_zero(axes[0])
+    for j, ax in enumerate(axes[1:]):
+        _around(ax, -G[j] * 1e-3, 0.15)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].set_xlim(0.0, max(float(p.t[-1]) for p in passages))
+    _heading(
+        fig, f"Passage at {first.speed_kmh:g} km/h: time courses (axle entry and exit marked above)", handles
+    )
     return fig
 
 

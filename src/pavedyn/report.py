@@ -1,16 +1,20 @@
-"""report.html: one self-contained page with a run's tables and figures.
+"""report.html: one self-contained page with a run's figures and tables.
 
-Everything the page shows is inside it (figures as base64 PNG, tables as HTML, styles inline): it can be
-mailed or archived on its own. This module only builds the text; :mod:`pavedyn.io.output` writes it.
+Everything the page shows is inside it (figures as base64 PNG, each once; tables as HTML; styles inline):
+it can be mailed or archived on its own. The figures come first, then the tables; wide tables scroll
+inside their box, never the page. This module only builds the text; :mod:`pavedyn.io.output` writes it.
 """
 
 from __future__ import annotations
 
 import base64
 import html
-from collections.abc import Sequence
+import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
+
+from pavedyn.plotting import column_label
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -18,6 +22,9 @@ if TYPE_CHECKING:
     from pavedyn.io.case import Case
 
 SUMMARY_COLUMNS_FIRST = ("variant", "speed_kmh", "w_max_mm")
+SIGNIFICANT = 4
+"""Significant digits of the largest value of a summary column; the column's other values get as many
+decimals, so that a column reads with one format."""
 
 
 def _paths(y_track: float | list[float]) -> str:
@@ -26,41 +33,106 @@ def _paths(y_track: float | list[float]) -> str:
 
 
 _STYLE = """
-body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 2rem auto; max-width: 72rem;
-       padding: 0 1rem; color: #222; line-height: 1.4; }
-h1 { font-size: 1.6rem; margin-bottom: 0.2rem; }
-h2 { font-size: 1.25rem; margin-top: 2rem; border-bottom: 1px solid #ccc; }
-.meta { color: #555; }
-table { border-collapse: collapse; font-size: 0.85rem; margin: 0.5rem 0; }
-th, td { border: 1px solid #ddd; padding: 0.2rem 0.5rem; text-align: right; }
-th { background: #f3f3f3; }
-td:first-child, th:first-child { text-align: left; }
-.kv td { text-align: left; }
-.scroll { overflow-x: auto; }
-figure { margin: 1rem 0; }
-figure img { max-width: 100%; height: auto; border: 1px solid #eee; }
-figcaption { color: #555; font-size: 0.9rem; }
-pre { background: #f7f7f7; padding: 0.75rem; overflow-x: auto; font-size: 0.8rem; }
+:root { --ink: #1f2328; --muted: #59636e; --rule: #d8dee4; --soft: #f6f8fa; --accent: #0b5cad; }
+* { box-sizing: border-box; }
+body { font: 15px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; color: var(--ink);
+       margin: 0 auto; max-width: 72rem; padding: 1.25rem 1.5rem 3rem; }
+header h1 { font-size: 1.55rem; margin: 0 0 0.15rem; }
+.meta { color: var(--muted); margin: 0; font-size: 0.9rem; }
+nav { margin: 0.6rem 0 0; font-size: 0.9rem; }
+nav a { color: var(--accent); text-decoration: none; margin-right: 1rem; }
+h2 { font-size: 1.15rem; margin: 1.6rem 0 0.6rem; padding-bottom: 0.2rem;
+     border-bottom: 1px solid var(--rule); }
+section#case h2 { margin-top: 1rem; }
+dl.case { display: grid; grid-template-columns: repeat(auto-fill, minmax(15.5rem, 1fr)); gap: 0.35rem 1.5rem;
+          margin: 0; }
+dl.case div { min-width: 0; }
+dl.case div.wide { grid-column: span 2; }
+dl.case dt { color: var(--muted); font-size: 0.75rem; text-transform: uppercase; letter-spacing: 0.03em; }
+dl.case dd { margin: 0; font-size: 0.9rem; overflow-wrap: anywhere; }
+figure { margin: 0 0 1.5rem; }
+figure img { display: block; max-width: 100%; height: auto; }
+figcaption { color: var(--muted); font-size: 0.88rem; margin-top: 0.3rem; max-width: 62rem; }
+figcaption code { font-size: 0.8rem; }
+.box { overflow: auto; max-width: 100%; border: 1px solid var(--rule); border-radius: 4px; }
+.box.tall { max-height: 34rem; }
+table { border-collapse: separate; border-spacing: 0; font-size: 0.8rem; font-variant-numeric: tabular-nums; }
+th, td { padding: 0.25rem 0.55rem; text-align: right; white-space: nowrap; border-bottom: 1px solid #eaeef2; }
+thead th { position: sticky; top: 0; background: var(--soft); vertical-align: bottom; white-space: normal;
+           min-width: 4.5rem; border-bottom: 1px solid var(--rule); font-weight: 600; z-index: 1; }
+thead th code { display: block; font-weight: 400; color: var(--muted); font-size: 0.7rem; }
+th.text, td.text { text-align: left; }
+tbody td:first-child { position: sticky; left: 0; background: #fff; }
+thead th:first-child { left: 0; z-index: 2; }
+tbody tr:nth-child(even) td { background: #fbfcfd; }
+table.kv th { text-align: left; font-weight: 400; color: var(--muted); background: none; position: static; }
+table.kv td { text-align: left; white-space: normal; }
+.note { color: var(--muted); font-size: 0.88rem; }
+details summary { cursor: pointer; color: var(--accent); }
+pre { background: var(--soft); padding: 0.75rem; overflow-x: auto; font-size: 0.8rem; }
 """
 
 
 @dataclass(frozen=True)
 class Figure:
-    """A figure of the report: its caption and its PNG bytes."""
+    """A figure of the report: its caption, its PNG bytes and its file in the output directory."""
 
     caption: str
     png: bytes
+    path: str = ""
 
 
-def _table(df: pd.DataFrame, float_format: str = "{:.5g}") -> str:
-    body = df.to_html(
-        index=False,
-        border=0,
-        float_format=lambda v: float_format.format(v),
-        na_rep="",
-        escape=True,
+def column_format(values: Sequence[Any]) -> Callable[[Any], str]:
+    """One number format for a column: integers as integers; otherwise fixed decimals giving the
+    largest magnitude ``SIGNIFICANT`` significant digits (scientific notation beyond 1e-3…1e6)."""
+    finite = [float(v) for v in values if isinstance(v, int | float) and math.isfinite(float(v))]
+
+    def blank(v: Any) -> str:
+        return "–" if v is None or (isinstance(v, float) and math.isnan(v)) else str(v)
+
+    if not finite:
+        return blank
+    if all(v == round(v) for v in finite) and max(abs(v) for v in finite) < 1e9:
+        return lambda v: f"{float(v):.0f}" if _finite(v) else blank(v)
+    biggest = max(abs(v) for v in finite)
+    if biggest < 1e-3 or biggest >= 1e6:
+        return lambda v: f"{float(v):.{SIGNIFICANT - 1}e}" if _finite(v) else blank(v)
+    decimals = max(0, SIGNIFICANT - 1 - math.floor(math.log10(biggest)))
+    return lambda v: f"{float(v):.{decimals}f}" if _finite(v) else blank(v)
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, int | float) and math.isfinite(float(v))
+
+
+def _table(
+    df: pd.DataFrame,
+    labels: dict[str, str] | None = None,
+    formats: dict[str, Callable[[Any], str]] | None = None,
+    tall: bool = False,
+) -> str:
+    """An HTML table in a box that scrolls (not the page): readable headers over the column names."""
+    labels, formats = labels or {}, formats or {}
+    columns = list(df.columns)
+    kinds = {c: "num" if df[c].dtype.kind in "iuf" else "text" for c in columns}
+    fmt = {
+        c: formats.get(c) or (column_format(df[c].tolist()) if kinds[c] == "num" else str) for c in columns
+    }
+    head = "".join(
+        f'<th class="{kinds[c]}" scope="col">{html.escape(labels.get(c, column_label(c)))}'
+        f"<code>{html.escape(c)}</code></th>"
+        for c in columns
     )
-    return f'<div class="scroll">{body}</div>'
+    body = "".join(
+        "<tr>"
+        + "".join(
+            f'<td class="{kinds[c]}">{html.escape(fmt[c](v))}</td>' for c, v in zip(columns, row, strict=True)
+        )
+        + "</tr>"
+        for row in df.itertuples(index=False, name=None)
+    )
+    box = "box tall" if tall else "box"
+    return f'<div class="{box}"><table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table></div>'
 
 
 def _kv_table(items: Sequence[tuple[str, Any]]) -> str:
@@ -68,13 +140,65 @@ def _kv_table(items: Sequence[tuple[str, Any]]) -> str:
     return f'<table class="kv">{rows}</table>'
 
 
+def _case_grid(items: Sequence[tuple[str, Any]]) -> str:
+    # A long value takes two columns of the grid rather than wrapping over three lines.
+    cells = "".join(
+        f'<div class="{"wide" if len(str(v)) > 36 else ""}"><dt>{html.escape(str(k))}</dt>'
+        f"<dd>{html.escape(str(v))}</dd></div>"
+        for k, v in items
+    )
+    return f'<dl class="case">{cells}</dl>'
+
+
 def _figure(fig: Figure) -> str:
     data = base64.b64encode(fig.png).decode("ascii")
     caption = html.escape(fig.caption)
+    where = f" (<code>{html.escape(fig.path)}</code>, and as SVG)" if fig.path else ""
     return (
         f'<figure><img src="data:image/png;base64,{data}" alt="{caption}">'
-        f"<figcaption>{caption}</figcaption></figure>"
+        f"<figcaption>{caption}{where}</figcaption></figure>"
     )
+
+
+def _comparison_table(comparison: pd.DataFrame) -> str:
+    def quantity(q: str) -> str:
+        stat, _, column = q.partition(" ")
+        return f"{stat} of {column_label(column)}"
+
+    table = comparison.copy()
+    table["quantity"] = [quantity(q) for q in table["quantity"]]
+    labels = {
+        "quantity": "extreme over the speeds",
+        "paper": "paper",
+        "ours": "pavedyn",
+        "diff_pct": "difference [%]",
+        "paper_speed_kmh": "paper at [km/h]",
+        "our_speed_kmh": "pavedyn at [km/h]",
+    }
+    formats: dict[str, Callable[[Any], str]] = {
+        "paper": lambda v: f"{v:.4g}",
+        "ours": lambda v: f"{v:.4g}",
+        "diff_pct": lambda v: f"{v:+.2f}",
+        "paper_speed_kmh": lambda v: f"{v:g}",
+        "our_speed_kmh": lambda v: f"{v:g}",
+    }
+    return _table(table, labels, formats)
+
+
+def _size(n: int | None) -> str:
+    if n is None:
+        return ""
+    return f"{n / 1e6:.1f} MB" if n >= 1e6 else f"{n / 1e3:.1f} kB" if n >= 1e3 else f"{n} B"
+
+
+def _files_table(files: Sequence[tuple[str, int | None, str]]) -> str:
+    rows = "".join(
+        f"<tr><td class='text'><code>{html.escape(name)}</code></td><td>{_size(size)}</td>"
+        f"<td class='text'>{html.escape(what)}</td></tr>"
+        for name, size, what in files
+    )
+    head = "<tr><th class='text'>file</th><th>size</th><th class='text'>content</th></tr>"
+    return f'<div class="box"><table><thead>{head}</thead><tbody>{rows}</tbody></table></div>'
 
 
 def build_report(
@@ -86,21 +210,35 @@ def build_report(
     resolved_case_toml: str,
     figures: Sequence[Figure] = (),
     comparison: pd.DataFrame | None = None,
-    files: Sequence[str] = (),
+    files: Sequence[tuple[str, int | None, str]] = (),
 ) -> str:
-    """The text of report.html.
+    """The text of report.html: the case, the figures, the paper comparison, the summary table, the
+    files, the run and the resolved case, in that order.
 
     Args:
         case_name: the case's name (title).
-        summary: the study's summary table (all columns are shown).
-        case_overview: (label, value) pairs describing the case (vehicle, slab, speeds, …).
+        summary: the study's summary table (all columns are shown, the main ones first).
+        case_overview: (label, value) pairs describing the case (:func:`case_overview`).
         metadata: run.json's content (versions, platform, command, timings).
         resolved_case_toml: the case with presets resolved, shown verbatim.
         figures: figures to embed, in order.
         comparison: a table of reported values beside computed ones (the paper case), if any.
-        files: the other files of the output directory, listed for reference.
+        files: (path, size [bytes] or None, description) of every file of the output directory.
     """
     title = f"pavedyn — {case_name}"
+    command = " ".join(str(c) for c in metadata.get("command", []))
+    sections = [("case", "Case")]
+    if figures:
+        sections.append(("figures", "Figures"))
+    if comparison is not None:
+        sections.append(("paper", "Paper comparison"))
+    sections += [
+        ("summary", "Summary table"),
+        ("files", "Files"),
+        ("run", "Run"),
+        ("resolved", "Resolved case"),
+    ]
+    nav = "".join(f'<a href="#{key}">{html.escape(name)}</a>' for key, name in sections)
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
@@ -108,25 +246,35 @@ def build_report(
         f"<title>{html.escape(title)}</title>",
         f"<style>{_STYLE}</style>",
         "</head><body>",
-        f"<h1>{html.escape(title)}</h1>",
-        f'<p class="meta">pavedyn {html.escape(str(metadata.get("pavedyn", "")))}, '
-        f"run {html.escape(str(metadata.get('started_utc', '')))}, "
-        f"<code>{html.escape(' '.join(str(c) for c in metadata.get('command', [])))}</code></p>",
-        "<h2>Case</h2>",
-        _kv_table(case_overview),
-    ]
-    if comparison is not None:
-        parts += ["<h2>Reported values beside computed ones</h2>", _table(comparison, "{:.5g}")]
-    parts += [
-        "<h2>Summary</h2>",
-        "<p>One row per variant and speed. Deflection w downwards positive [mm]; contact forces F with "
-        "the paper's sign, compression negative [kN]; ΔF<sub>j</sub> = max F<sub>j</sub> − min "
-        "F<sub>j</sub> over the whole passage.</p>",
-        _table(summary),
+        f"<header><h1>{html.escape(title)}</h1>",
+        f'<p class="meta">pavedyn {html.escape(str(metadata.get("pavedyn", "")))} · '
+        f"run {html.escape(str(metadata.get('started_utc', '')))} · <code>{html.escape(command)}</code></p>",
+        f"<nav>{nav}</nav></header>",
+        '<section id="case"><h2>Case</h2>',
+        _case_grid(case_overview),
+        "</section>",
     ]
     if figures:
-        parts.append("<h2>Figures</h2>")
-        parts += [_figure(f) for f in figures]
+        parts += ['<section id="figures"><h2>Figures</h2>', *[_figure(f) for f in figures], "</section>"]
+    if comparison is not None:
+        parts += [
+            "<section id=\"paper\"><h2>The paper's reported extremes beside pavedyn's</h2>",
+            _comparison_table(comparison),
+            "</section>",
+        ]
+    first = [c for c in SUMMARY_COLUMNS_FIRST if c in summary.columns]
+    ordered = summary[first + [c for c in summary.columns if c not in first]]
+    parts += [
+        '<section id="summary"><h2>Summary table</h2>',
+        '<p class="note">One row per variant and speed (the columns of <code>summary.csv</code>, names '
+        "under the headers). Deflection w downwards positive; contact forces F with the paper's sign, "
+        "compression negative; ΔF<sub>j</sub> = max F<sub>j</sub> − min F<sub>j</sub> over the whole "
+        "passage; DLC<sub>j</sub> = std F<sub>j</sub> / G<sub>j</sub>. Extremes are taken over every "
+        "integration step.</p>",
+        _table(ordered, tall=True),
+        "</section>",
+    ]
+    parts += ['<section id="files"><h2>Files</h2>', _files_table(files), "</section>"]
     timings = metadata.get("timings_s", {})
     run_items: list[tuple[str, Any]] = [
         (k, metadata[k])
@@ -134,15 +282,41 @@ def build_report(
         if k in metadata
     ]
     run_items += [(f"time: {k} [s]", f"{v:.3f}") for k, v in timings.items()]
-    parts += ["<h2>Run</h2>", _kv_table(run_items)]
-    if files:
-        parts.append("<p>Files of this run: " + ", ".join(f"<code>{html.escape(f)}</code>" for f in files))
+    parts += ['<section id="run"><h2>Run</h2>', _kv_table(run_items), "</section>"]
     parts += [
-        "<h2>Resolved case</h2>",
-        f"<pre>{html.escape(resolved_case_toml)}</pre>",
+        '<section id="resolved"><h2>Resolved case</h2>',
+        "<details><summary>the case with its presets resolved (<code>case.resolved.toml</code>)</summary>",
+        f"<pre>{html.escape(resolved_case_toml)}</pre></details>",
+        "</section>",
         "</body></html>",
     ]
     return "\n".join(parts) + "\n"
+
+
+def _preset_of(case: Case, section: str) -> str:
+    """The bundled preset whose values the case's ``section`` has (naming the few keys it changes),
+    inferred from the values (a resolved case keeps no preset names); "own values" if no preset is
+    near (more than a third of its keys changed)."""
+    from pavedyn.io.case import presets
+
+    given = case.resolved.get(section, {})
+    model = getattr(case.model, section, None)
+    defaults = model.model_dump(exclude_none=True) if model is not None else {}
+    best: tuple[int, str, list[str]] | None = None
+    for (sec, name), preset in presets().items():
+        if sec != section:
+            continue
+        changed = [k for k, v in preset.values.items() if given.get(k, defaults.get(k)) != v]
+        if "model" in changed or len(changed) > len(preset.values) // 3:
+            continue
+        if best is None or len(changed) < best[0]:
+            best = (len(changed), name, changed)
+    if best is None:
+        return "own values"
+    _, name, changed = best
+    if not changed:
+        return name
+    return f"{name}, with " + ", ".join(f"{k} = {given.get(k, defaults.get(k))!r}" for k in changed)
 
 
 def case_overview(case: Case) -> list[tuple[str, Any]]:
@@ -151,18 +325,48 @@ def case_overview(case: Case) -> list[tuple[str, Any]]:
     spec = case.study()
     system = case.system()
     speeds = spec.speeds_kmh
+    v = system.vehicle
+    s = m.slab
+    n_modes = s.modes[0] * s.modes[1]
+    contact = "point (the paper's)"
+    if system.contact_patch is not None:
+        a, b = system.contact_patch
+        contact = f"patch {a:.3g} × {b:.3g} m"
+    outputs = [
+        name
+        for name, on in (
+            ("stresses", m.output.stresses or bool(m.output.probes)),
+            (f"{len(m.output.probes)} probes", bool(m.output.probes)),
+            ("quasi-static passages, DAF", m.output.quasi_static),
+        )
+        if on
+    ]
     return [
-        ("case", case.name),
+        (
+            "presets",
+            ", ".join(f"{sec} {_preset_of(case, sec)}" for sec in ("vehicle", "slab", "foundation", "study")),
+        ),
         (
             "vehicle",
-            f"{m.vehicle.model} ({system.n_dof} dofs, axles {', '.join(map(str, system.vehicle.axle_ids))})",
+            f"{m.vehicle.model}: {system.n_dof} dofs, {'axles' if len(v.axle_ids) > 1 else 'axle'} "
+            + ", ".join(map(str, v.axle_ids)),
         ),
-        ("slab", f"{m.slab.lx:g} × {m.slab.ly:g} × {m.slab.h:g} m, E = {m.slab.E:.4g} Pa, ν = {m.slab.nu:g}"),
-        ("slab modes", f"{m.slab.modes[0]} × {m.slab.modes[1]}"),
-        ("wheel path y_track", _paths(m.slab.y_track)),
-        ("foundation K", f"{m.foundation.K:.4g} N/m³"),
-        ("speeds", f"{len(speeds)} from {min(speeds):g} to {max(speeds):g} km/h"),
-        ("variants", ", ".join(v.name for v in spec.variants)),
-        ("integrator, time step", f"{spec.integrator}, dt = {spec.dt:g} s"),
+        (
+            "static axle loads G",
+            ", ".join(f"{g * 1e-3:.1f}" for g in v.G) + " kN",
+        ),
+        (
+            "slab",
+            f"{s.lx:g} × {s.ly:g} × {s.h:g} m, E = {s.E / 1e9:.4g} GPa, ν = {s.nu:g}, ρ = {s.rho:g} kg/m³",
+        ),
+        ("slab edges", s.edges.replace("_", " ")),
+        ("modes", f"{s.modes[0]} × {s.modes[1]} = {n_modes}"),
+        ("contact", contact),
+        ("wheel path y_track", _paths(s.y_track)),
+        ("foundation", f"Winkler, K = {m.foundation.K / 1e6:.4g} MN/m³"),
+        ("speeds", f"{min(speeds):g} to {max(speeds):g} km/h ({len(speeds)} speeds)"),
+        ("variants", ", ".join(var.name for var in spec.variants)),
+        ("integrator", f"{spec.integrator}, dt = {spec.dt:g} s"),
         ("time histories", f"every {spec.output_dt:g} s"),
+        ("extra outputs", ", ".join(outputs) or "none"),
     ]

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pavedyn.coupling import Schedule
 from pavedyn.integrators.passage import RawPassage
 
 if TYPE_CHECKING:
@@ -76,6 +77,19 @@ def resample(
     return t, on_grid(raw.w_mid), on_grid(raw.P), on_grid(raw.r)
 
 
+def on_slab_intervals(schedule: Schedule) -> NDArray[np.float64]:
+    """When each axle's load acts on the slab, from the passage's schedule: (entry, exit) [s] per axle,
+    shape (n_axles, 2), NaN for an axle that never gets on (with a contact patch: from the patch's front
+    edge reaching the slab to its rear edge leaving it)."""
+    on = schedule.on_slab > 0.0
+    out = np.full((on.shape[1], 2), np.nan)
+    for j in range(on.shape[1]):
+        segments = np.flatnonzero(on[:, j])
+        if segments.size:
+            out[j] = schedule.breaks[segments[0]], schedule.breaks[segments[-1] + 1]
+    return out
+
+
 @dataclass(frozen=True)
 class PassageResult:
     """One passage: summary values and its time history on the output grid (:func:`resample`).
@@ -89,6 +103,7 @@ class PassageResult:
         w_mid: mid-slab deflection [m], downwards positive.
         F: contact forces [N], compression negative, shape (n_t, n_axles).
         r: vehicle coordinates, shape (n_t, n_dof).
+        on_slab_s: (entry, exit) instants [s] of each axle, shape (n_axles, 2) (:func:`on_slab_intervals`).
     """
 
     variant: str
@@ -99,6 +114,7 @@ class PassageResult:
     w_mid: NDArray[np.float64]
     F: NDArray[np.float64]
     r: NDArray[np.float64]
+    on_slab_s: NDArray[np.float64] = field(default_factory=lambda: np.empty((0, 2)))
 
     @classmethod
     def from_raw(
@@ -121,6 +137,7 @@ class PassageResult:
             w_mid=w_mid,
             F=-P,
             r=r,
+            on_slab_s=on_slab_intervals(raw.schedule),
         )
 
 

@@ -104,17 +104,23 @@ def write_json(data: dict[str, Any], path: Path) -> None:
     path.write_text(json.dumps(data, indent=2, default=str) + "\n", encoding="utf-8")
 
 
-def save_figure(fig: Any, stem: Path) -> tuple[Path, Path]:
-    """Save a matplotlib figure as PNG and SVG next to each other; closes it."""
-    import matplotlib.pyplot as plt
+FIGURE_DPI = 100
+"""Resolution of the PNG figures: 1000 px across a 10 in figure, the report's width."""
 
-    png, svg = stem.with_suffix(".png"), stem.with_suffix(".svg")
-    fig.savefig(png, dpi=120)
-    # The layout found for the PNG holds for the SVG too: freeze it rather than solve it again.
-    fig.set_layout_engine("none")
-    fig.savefig(svg, metadata={"Date": None})
-    plt.close(fig)
-    return png, svg
+
+def save_figure(fig: Any, stem: Path) -> bytes:
+    """Save a matplotlib figure as ``stem``.png and ``stem``.svg; returns the PNG's bytes (for the report).
+
+    Call inside ``matplotlib.rc_context(plotting.STYLE)`` so that both files use the style it was drawn in.
+    """
+    import io
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=FIGURE_DPI)
+    png = buffer.getvalue()
+    stem.with_suffix(".png").write_bytes(png)
+    fig.savefig(stem.with_suffix(".svg"), format="svg", metadata={"Date": None})
+    return png
 
 
 def _nearest_speeds(available: tuple[float, ...], wanted: list[float] | None) -> list[float]:
@@ -123,31 +129,111 @@ def _nearest_speeds(available: tuple[float, ...], wanted: list[float] | None) ->
     return list(dict.fromkeys(picked))
 
 
+def _reported(comparison: pd.DataFrame | None) -> list[tuple[str, str, float, float]]:
+    """The published extremes of a comparison table (:func:`pavedyn.compare.compare`) as points to overlay."""
+    if comparison is None:
+        return []
+    return [
+        (
+            str(r["variant"]),
+            str(r["quantity"]).split(" ", 1)[1],
+            float(r["paper_speed_kmh"]),
+            float(r["paper"]),
+        )
+        for _, r in comparison.iterrows()
+    ]
+
+
 def write_figures(
-    result: StudyResult, folder: Path, passage_speeds_kmh: list[float] | None = None
-) -> list[tuple[str, Path]]:
-    """The paper's Figs. 4–11 (one file per variant) and the time courses at the speeds nearest to
-    ``passage_speeds_kmh`` (default: 60 km/h), PNG and SVG; returns (caption, PNG path) of each."""
+    result: StudyResult,
+    folder: Path,
+    passage_speeds_kmh: list[float] | None = None,
+    comparison: pd.DataFrame | None = None,
+) -> list[tuple[str, str, bytes]]:
+    """figures/speed (extremes against speed, every variant in one figure, the paper's Figs. 4–11, with
+    ``comparison``'s published values overlaid) and figures/passage_<speed>kmh (time courses at the speeds
+    nearest to ``passage_speeds_kmh``, default 60 km/h, every variant in one figure), PNG and SVG.
+
+    Returns (caption, path relative to ``folder``'s parent, PNG bytes) of each figure.
+    """
     import matplotlib
 
-    matplotlib.use("Agg")
     from pavedyn import plotting
 
     folder.mkdir(exist_ok=True)
     summary = result.summary()
-    out: list[tuple[str, Path]] = []
-    for v in result.variants:
-        fig = plotting.study_figure(summary, v, result.axle_ids)
-        png, _ = save_figure(fig, folder / f"speed_{v}")
-        out.append(
-            (f"Variant {v}: maximal mid-slab deflection and contact-force dispersion against speed", png)
+    out: list[tuple[str, str, bytes]] = []
+    reported = _reported(comparison)
+    style: Any = plotting.STYLE  # matplotlib's stubs want literal rcParams keys
+    with matplotlib.rc_context(style):
+        fig = plotting.speeds_figure(summary, result.axle_ids, result.G, reported)
+        caption = (
+            "Extremes of each passage against speed: the largest mid-slab deflection w max and the "
+            "dispersion ΔF of each contact force"
+            + (", the largest bottom-fibre stress" if "sigma_max_MPa" in summary else "")
+            + (", the dynamic amplification factors" if "daf_w" in summary else "")
+            + ". Each y axis starts at 0 (a DAF axis includes 1)"
+            + ("; dashed: the quasi-static values" if "w_qs_max_mm" in summary else "")
+            + ("; open diamonds: the paper's reported extremes." if reported else ".")
         )
-    for at in _nearest_speeds(result.speeds_kmh, passage_speeds_kmh):
-        for v in result.variants:
-            fig = plotting.passage_figure(result.passage(v, at), result.axle_ids)
-            png, _ = save_figure(fig, folder / f"passage_{v}_{at:g}kmh")
-            out.append((f"Variant {v} at {at:g} km/h: time courses of the passage", png))
+        out.append((caption, f"{folder.name}/speed.png", save_figure(fig, folder / "speed")))
+        for at in _nearest_speeds(result.speeds_kmh, passage_speeds_kmh):
+            passages = [result.passage(v, at) for v in result.variants]
+            fig = plotting.passages_figure(passages, result.axle_ids, result.G)
+            stem = f"passage_{at:g}kmh"
+            caption = (
+                f"Passage at {at:g} km/h: mid-slab deflection and contact forces against time. Dashed: "
+                "the static axle loads −G; shaded: while the axle is on the slab; dotted: axle entry and "
+                "exit."
+            )
+            out.append((caption, f"{folder.name}/{stem}.png", save_figure(fig, folder / stem)))
     return out
+
+
+FILE_DESCRIPTIONS = {
+    "summary.csv": "one row per variant and speed: the extremes of each passage",
+    "histories.nc": "time histories (NetCDF-4): variant × speed × time",
+    "case.resolved.toml": "the case with its presets resolved: runs again as it is",
+    "run.json": "versions, platform, command, timings",
+    "report.html": "this page (self-contained)",
+    "paper_comparison.csv": "the paper's reported extremes beside pavedyn's",
+}
+
+
+def _describe(name: str) -> str:
+    if name in FILE_DESCRIPTIONS:
+        return FILE_DESCRIPTIONS[name]
+    if name.startswith("figures/"):
+        return "figure, " + ("vector (SVG)" if name.endswith(".svg") else "bitmap (PNG), shown above")
+    return ""
+
+
+def write_report(
+    folder: Path,
+    *,
+    result: StudyResult,
+    case_name: str,
+    case_overview: list[tuple[str, Any]],
+    comparison: pd.DataFrame | None,
+    figures: list[tuple[str, str, bytes]],
+    metadata: dict[str, Any],
+) -> None:
+    """report.html in ``folder``, listing every file of the folder (and run.json, written after it)."""
+    from pavedyn.report import Figure, build_report
+
+    present = {str(p.relative_to(folder)): p.stat().st_size for p in folder.rglob("*") if p.is_file()}
+    names = sorted({*present, "report.html", "run.json"}, key=lambda n: (n.count("/"), n))
+    text = build_report(
+        case_name=case_name,
+        summary=result.summary(),
+        case_overview=case_overview,
+        metadata=metadata,
+        resolved_case_toml=(folder / "case.resolved.toml").read_text(encoding="utf-8"),
+        figures=[Figure(caption, png, path) for caption, path, png in figures],
+        comparison=comparison,
+        files=[(n, present.get(n), _describe(n)) for n in names],
+    )
+    (folder / "report.html").write_text(text, encoding="utf-8")
 
 
 def write_study(
@@ -182,24 +268,19 @@ def write_study(
             comparison.to_csv(tmp / "paper_comparison.csv", index=False, float_format="%.6g")
         for name, writer in (extra_tables or {}).items():
             writer(tmp / name)
-        pngs = write_figures(result, tmp / "figures", passage_speeds_kmh) if figures else []
+        figs = write_figures(result, tmp / "figures", passage_speeds_kmh, comparison) if figures else []
         meta = run_metadata(command, timings, {"case": case_name, **(metadata or {}), **result.attrs})
         if report:
-            from pavedyn.report import Figure, build_report
-
-            files = sorted(str(p.relative_to(tmp)) for p in tmp.rglob("*") if p.is_file())
             meta["timings_s"] = {**timings, "write": time.perf_counter() - t0}
-            text = build_report(
+            write_report(
+                tmp,
+                result=result,
                 case_name=case_name,
-                summary=result.summary(),
                 case_overview=case_overview or [],
-                metadata=meta,
-                resolved_case_toml=(tmp / "case.resolved.toml").read_text(encoding="utf-8"),
-                figures=[Figure(caption, png.read_bytes()) for caption, png in pngs],
                 comparison=comparison,
-                files=[*files, "run.json"],
+                figures=figs,
+                metadata=meta,
             )
-            (tmp / "report.html").write_text(text, encoding="utf-8")
         meta["timings_s"] = {**timings, "write": time.perf_counter() - t0}
         write_json(meta, tmp / "run.json")
     return out
