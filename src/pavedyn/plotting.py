@@ -138,20 +138,29 @@ Reported = tuple[str, str, float, float]
 
 
 def _grid(
-    n: int, ncols: int, panel_h: float, *, width: float = 10.0, top: float = 0.75, sharex: bool = True
+    n: int,
+    ncols: int,
+    panel_h: float,
+    xlabel: str,
+    *,
+    width: float = 10.0,
+    top: float = 0.75,
+    sharex: bool = True,
 ) -> tuple[Figure, list[Axes]]:
     """A figure of ``n`` panels on ``ncols`` columns with fixed margins [in] (no layout engine: solving
     constrained layout cost more than drawing), x tick labels and the x label only on the lowest panel
     of each column. Made without pyplot: nothing is registered, nothing needs closing."""
     from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
 
     left, right, bottom, wgap, hgap = 0.8, 0.2, 0.5, 0.85, 0.5
     nrows = -(-n // ncols)
     panel_w = (width - left - right - (ncols - 1) * wgap) / ncols
     height = top + bottom + nrows * panel_h + (nrows - 1) * hgap
     fig = Figure(figsize=(width, height))
-    grid = fig.subplots(nrows, ncols, sharex=sharex, squeeze=False)
-    fig.subplots_adjust(
+    grid = fig.add_gridspec(
+        nrows,
+        ncols,
         left=left / width,
         right=1.0 - right / width,
         bottom=bottom / height,
@@ -159,13 +168,21 @@ def _grid(
         wspace=wgap / panel_w,
         hspace=hgap / panel_h,
     )
-    flat = list(grid.flat)
-    for ax in flat[n:]:
-        ax.set_visible(False)
-    for i, ax in enumerate(flat[:n]):
-        if i + ncols >= n:  # the lowest panel of its column
-            ax.xaxis.set_tick_params(labelbottom=True)
-    return fig, flat[:n]
+    axes: list[Axes] = []
+    for i in range(n):
+        ax = fig.add_subplot(grid[i // ncols, i % ncols], sharex=axes[0] if axes and sharex else None)
+        ax.yaxis.set_major_locator(MaxNLocator(nbins=6, steps=[1, 2, 5, 10]))
+        if i + ncols < n:  # not the lowest panel of its column
+            ax.xaxis.set_tick_params(labelbottom=False)
+        else:
+            ax.set_xlabel(xlabel)
+        axes.append(ax)
+    return fig, axes
+
+
+def _title(ax: Axes, text: str) -> None:
+    # A fixed title position: matplotlib's automatic one measures every shared axis's ticks at each draw.
+    ax.set_title(text, loc="left", y=1.0, pad=4.0)
 
 
 def _heading(fig: Figure, title: str, handles: dict[str, Any]) -> None:
@@ -227,7 +244,7 @@ def speeds_figure(
         columns.append("sigma_max_MPa")
     dafs = [c for c in ("daf_w", "daf_sigma") if c in summary]
     n = len(columns) + (1 if dafs else 0)
-    fig, axes = _grid(n, 2, 2.6, top=0.85)
+    fig, axes = _grid(n, 2, 2.6, "speed [km/h]", top=0.85)
     handles: dict[str, Any] = {}
     groups = list(summary.groupby("variant", sort=False))
     colour = {name: COLOURS[i % len(COLOURS)] for i, (name, _) in enumerate(groups)}
@@ -261,7 +278,7 @@ def speeds_figure(
                 )
         _include_zero(ax)
         ax.set_ylabel(column_label(col))
-        ax.set_title(titles[col], loc="left")
+        _title(ax, titles[col])
     if dafs:
         ax = axes[-1]
         for name, rows in groups:
@@ -271,17 +288,14 @@ def speeds_figure(
         ax.axhline(1.0, **REFERENCE)
         _around(ax, 1.0, 0.1)
         ax.set_ylabel("DAF [–]")
-        ax.set_title(
+        _title(
+            ax,
             "dynamic amplification: "
             + ", ".join(
                 f"{column_label(c).removesuffix(' [–]')} ({'solid' if k == 0 else 'dotted'})"
                 for k, c in enumerate(dafs)
             ),
-            loc="left",
         )
-    for ax in axes:
-        if ax.xaxis.get_tick_params()["labelbottom"]:
-            ax.set_xlabel("speed [km/h]")
     _heading(fig, "Extremes of each passage against speed", handles)
     return fig
 
@@ -300,7 +314,7 @@ def passages_figure(passages: Sequence[PassageResult], axle_ids: Sequence[int], 
     from matplotlib.patches import Patch
 
     first = passages[0]
-    fig, axes = _grid(1 + len(axle_ids), 1, 1.45, top=1.0)
+    fig, axes = _grid(1 + len(axle_ids), 1, 1.45, "time [s]", top=1.0)
     handles: dict[str, Any] = {}
     for i, p in enumerate(passages):
         c = COLOURS[i % len(COLOURS)]
@@ -309,11 +323,12 @@ def passages_figure(passages: Sequence[PassageResult], axle_ids: Sequence[int], 
         for j, ax in enumerate(axes[1:]):
             ax.plot(p.t, p.F[:, j] * 1e-3, color=c)
     w_qs = first.summary.get("w_qs_max_mm")
+    reference = "static load −G" if w_qs is None else "static load −G, quasi-static w max"
     if w_qs is not None:
-        handles.setdefault("quasi-static w max", axes[0].axhline(w_qs, **REFERENCE))
+        axes[0].axhline(w_qs, **REFERENCE)
     axes[0].set_ylabel("w mid-slab [mm]")
     for j, (a, ax) in enumerate(zip(axle_ids, axes[1:], strict=True)):
-        handles.setdefault("static load −G", ax.axhline(-G[j] * 1e-3, **REFERENCE))
+        handles.setdefault(reference, ax.axhline(-G[j] * 1e-3, **REFERENCE))
         ax.set_ylabel(f"F{a} [kN]")
     marks = axes[0].get_xaxis_transform()
     for j, (a, ax) in enumerate(zip(axle_ids, axes[1:], strict=True)):
@@ -330,7 +345,6 @@ def passages_figure(passages: Sequence[PassageResult], axle_ids: Sequence[int], 
     _include_zero(axes[0])
     for j, ax in enumerate(axes[1:]):
         _around(ax, -G[j] * 1e-3, 0.15)
-    axes[-1].set_xlabel("time [s]")
     axes[0].set_xlim(0.0, max(float(p.t[-1]) for p in passages))
     _heading(
         fig, f"Passage at {first.speed_kmh:g} km/h: time courses (axle entry and exit marked above)", handles

@@ -12,6 +12,7 @@ import html
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from fnmatch import fnmatchcase
 from typing import TYPE_CHECKING, Any
 
 from pavedyn.plotting import column_label
@@ -21,7 +22,8 @@ if TYPE_CHECKING:
 
     from pavedyn.io.case import Case
 
-SUMMARY_COLUMNS_FIRST = ("variant", "speed_kmh", "w_max_mm")
+SUMMARY_COLUMNS_FIRST = ("variant", "speed_kmh", "w_max_mm", "dF*_kN", "sigma_max_MPa", "daf_w", "daf_sigma")
+"""The summary table's leading columns (shell patterns), the others follow in the summary's order."""
 SIGNIFICANT = 4
 """Significant digits of the largest value of a summary column; the column's other values get as many
 decimals, so that a column reads with one format."""
@@ -54,7 +56,8 @@ figure { margin: 0 0 1.5rem; }
 figure img { display: block; max-width: 100%; height: auto; }
 figcaption { color: var(--muted); font-size: 0.88rem; margin-top: 0.3rem; max-width: 62rem; }
 figcaption code { font-size: 0.8rem; }
-.box { overflow: auto; max-width: 100%; border: 1px solid var(--rule); border-radius: 4px; }
+.box { overflow: auto; width: fit-content; max-width: 100%; border: 1px solid var(--rule);
+       border-radius: 4px; }
 .box.tall { max-height: 34rem; }
 table { border-collapse: separate; border-spacing: 0; font-size: 0.8rem; font-variant-numeric: tabular-nums; }
 th, td { padding: 0.25rem 0.55rem; text-align: right; white-space: nowrap; border-bottom: 1px solid #eaeef2; }
@@ -262,8 +265,8 @@ def build_report(
             _comparison_table(comparison),
             "</section>",
         ]
-    first = [c for c in SUMMARY_COLUMNS_FIRST if c in summary.columns]
-    ordered = summary[first + [c for c in summary.columns if c not in first]]
+    first = [c for pattern in SUMMARY_COLUMNS_FIRST for c in summary.columns if fnmatchcase(c, pattern)]
+    ordered = summary[list(dict.fromkeys(first)) + [c for c in summary.columns if c not in first]]
     parts += [
         '<section id="summary"><h2>Summary table</h2>',
         '<p class="note">One row per variant and speed (the columns of <code>summary.csv</code>, names '
