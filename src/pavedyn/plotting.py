@@ -302,9 +302,9 @@ def speeds_figure(
 
 def passages_figure(passages: Sequence[PassageResult], axle_ids: Sequence[int], G: Sequence[float]) -> Figure:
     """Time courses of passages at one speed (one line per variant): the mid-slab deflection (its y range
-    from 0) and each contact force, with the static load −G_j as reference line (its y range at least
-    −G_j ± 15 %), the interval
-    each axle is on the slab shaded on its force, and its entry and exit marked above the deflection.
+    from 0, the quasi-static maximum as reference if the summary has it) and each contact force, with
+    the static load −G_j as reference (its y range at least −G_j ± 15 %), the interval each axle is on
+    the slab shaded on its force, and its entry and exit marked above the deflection.
 
     Args:
         passages: passages at the same speed (their schedules are the same).

@@ -183,8 +183,9 @@ def write_figures(
             stem = f"passage_{at:g}kmh"
             caption = (
                 f"Passage at {at:g} km/h: mid-slab deflection and contact forces against time. Dashed: "
-                "the static axle loads −G; shaded: while the axle is on the slab; dotted: axle entry and "
-                "exit."
+                "the static axle loads −G"
+                + (" and the quasi-static w max" if "w_qs_max_mm" in summary else "")
+                + "; shaded: while the axle is on the slab; dotted: axle entry and exit."
             )
             out.append((caption, f"{folder.name}/{stem}.png", save_figure(fig, folder / stem)))
     return out
@@ -221,7 +222,7 @@ def write_report(
     """report.html in ``folder``, listing every file of the folder (and run.json, written after it)."""
     from pavedyn.report import Figure, build_report
 
-    present = {str(p.relative_to(folder)): p.stat().st_size for p in folder.rglob("*") if p.is_file()}
+    present = {p.relative_to(folder).as_posix(): p.stat().st_size for p in folder.rglob("*") if p.is_file()}
     names = sorted({*present, "report.html", "run.json"}, key=lambda n: (n.count("/"), n))
     text = build_report(
         case_name=case_name,
