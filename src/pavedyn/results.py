@@ -23,6 +23,7 @@ if TYPE_CHECKING:
     import xarray as xr
     from matplotlib.axes import Axes
 
+    from pavedyn.coupling import Schedule
     from pavedyn.fields import PassageStates
     from pavedyn.integrators.passage import RawPassage
     from pavedyn.slab.protocol import ModalBasis
@@ -96,6 +97,19 @@ def on_times(t: NDArray[np.float64], tp: NDArray[np.float64], y: NDArray[np.floa
     return out
 
 
+def on_slab_intervals(schedule: Schedule) -> NDArray[np.float64]:
+    """When each axle's load acts on the slab, from the passage's schedule: (entry, exit) [s] per axle,
+    shape (n_axles, 2), NaN for an axle that never gets on (with a contact patch: from the patch's front
+    edge reaching the slab to its rear edge leaving it)."""
+    on = schedule.on_slab > 0.0
+    out = np.full((on.shape[1], 2), np.nan)
+    for j in range(on.shape[1]):
+        segments = np.flatnonzero(on[:, j])
+        if segments.size:
+            out[j] = schedule.breaks[segments[0]], schedule.breaks[segments[-1] + 1]
+    return out
+
+
 @dataclass(frozen=True)
 class PassageResult:
     """One passage: summary values and its time history on the output grid (:func:`resample`).
@@ -112,6 +126,7 @@ class PassageResult:
         states: the stored modal states of the passage, with loads, positions and probe histories
             (:class:`~pavedyn.fields.PassageStates`), kept with stresses or ``modal_states``; else None.
             They take n_s × n_modes × 8 bytes (twice that with stresses), n_s ≈ duration/output_dt.
+        on_slab_s: (entry, exit) instants [s] of each axle, shape (n_axles, 2) (:func:`on_slab_intervals`).
     """
 
     variant: str
@@ -123,6 +138,7 @@ class PassageResult:
     F: NDArray[np.float64]
     r: NDArray[np.float64]
     states: PassageStates | None = field(default=None, repr=False)
+    on_slab_s: NDArray[np.float64] = field(default_factory=lambda: np.empty((0, 2)))
 
     @classmethod
     def from_raw(
@@ -145,6 +161,7 @@ class PassageResult:
             w_mid=w_mid,
             F=-P,
             r=r,
+            on_slab_s=on_slab_intervals(raw.schedule),
         )
 
 
