@@ -21,6 +21,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import paper_case
+
 BIN = Path(sys.executable).parent
 PAVEDYN = str(BIN / "pavedyn")
 
@@ -80,11 +82,12 @@ def main() -> None:
             ("pavedyn validate paper", [PAVEDYN, "validate", "paper"]),
             (f"pavedyn run {case} (warm)", run),
         ]
+        print("machine:", paper_case.machine())
         print(f"best of {repeat}; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-        print(f"{'command':34} {'wall [s]':>9} {'CPU [s]':>9}")
+        print(f"{'command':34} {'wall':>9} {'CPU':>9}")
         for label, cmd in rows:
             wall, cpu = best(cmd, cwd, repeat)
-            print(f"{label:34} {wall:9.3f} {cpu:9.3f}")
+            print(f"{label:34} {wall:7.3f} s {cpu:7.3f} s")
         meta = json.loads((cwd / "out" / "run.json").read_text(encoding="utf-8"))
         t = meta["timings_s"]
         parts = ", ".join(f"{k} {v:.3f}" for k, v in meta.get("write_s", {}).items())

@@ -1,4 +1,4 @@
-"""The paper's case as the benchmarks use it (assumed parameters, see MODEL.md §5)."""
+"""The paper's case as the benchmarks use it (assumed parameters, see docs/model.md#parameters-given-and-not-given)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,7 @@
 """Shared data and closed forms of the physics tests (tests/test_physics_*.py).
 
-The slab is the paper's (section 4, MODEL.md §5). The Tatra 815 springs, dampers and lengths are not in
+The slab is the paper's (section 4, docs/model.md#parameters-given-and-not-given). The Tatra 815 springs,
+dampers and lengths are not in
 the paper; the values here are test data of a plausible size (b/s = 0.2553 as the paper's G fixes it),
 not the project's assumed or identified parameters.
 """
@@ -21,7 +22,7 @@ from pavedyn.vehicles import Tatra815Params
 PAPER_PLATE = Plate(lx=6.0, ly=3.75, h=0.24, E=37.5e9, nu=0.20, rho=2500.0, omega_b=0.1)
 PAPER_FOUNDATION = Foundation(K=171.8e6)
 
-# s = 3.7 m split with b/s = 0.2553 (MODEL.md §1); c = 0.725 m is half the 1.45 m tandem spacing.
+# s = 3.7 m split with b/s = 0.2553 (docs/model.md#vehicle); c = 0.725 m is half the 1.45 m tandem spacing.
 _S = 3.7
 TATRA = Tatra815Params(
     m1=11475.0,
@@ -130,9 +131,10 @@ def moving_force_modal_history(
     ``y_track`` from x = 0 at t = 0, then leaving it (free vibration for t > lx/v).
 
     Each mode: q̈ + 2ω_b·q̇ + ω_mn²·q = (4P/(μ·lx·ly))·sin(mπvt/lx)·sin(nπy/ly) while the force is on the
-    slab (MODEL.md §6), closed form by :func:`sine_forced_oscillator` and :func:`free_oscillator`.
+    slab (docs/model.md#verification), closed form by :func:`sine_forced_oscillator` and
+    :func:`free_oscillator`.
     """
-    # Written out from the plate's data (MODEL.md §2), not taken from the basis under test.
+    # Written out from the plate's data (docs/model.md#slab), not taken from the basis under test.
     p = basis.plate
     K = basis.foundation.K
     mu = p.rho * p.h

@@ -1,5 +1,5 @@
 """Acceptance of issue 3: with the identified Tatra 815 preset, the paper's study reproduces each of the
-16 extremes the paper reports (MODEL.md §5) within 1 %.
+16 extremes the paper reports (docs/model.md#the-papers-reported-extremes) within 1 %.
 
 The run is the paper's study exactly (RK4, dt = 1e-4 s, 26 speeds × 2 variants, slab preset ``paper``);
 halving the step moves no summary value by more than 1e-5 relative, so the 1 % is the model's agreement

@@ -10,7 +10,7 @@ from pavedyn.vehicles import Axle, Dof, Member, Tatra815Params, VehicleModel, ta
 
 def test_schedule_breaks_land_on_entry_and_exit_times() -> None:
     """Axles at 0, 3 and 4 m behind the first on a 6 m slab at 2 m/s: entries at 0, 1.5, 2 s, exits at
-    3, 4.5, 5 s; the passage lasts (lx + 4)/v = 5 s (MODEL.md §4)."""
+    3, 4.5, 5 s; the passage lasts (lx + 4)/v = 5 s (docs/model.md#a-passage)."""
     s = schedule([0.0, 3.0, 4.0], 6.0, 2.0)
     np.testing.assert_allclose(s.breaks, [0.0, 1.5, 2.0, 3.0, 4.5, 5.0])
     np.testing.assert_array_equal(s.on_slab, [[1, 0, 0], [1, 1, 0], [1, 1, 1], [0, 1, 1], [0, 0, 1]])
@@ -28,7 +28,7 @@ def test_time_weights_integrate_exactly_a_linear_signal() -> None:
 
 
 def test_tatra_members_are_the_deformations_of_model_md() -> None:
-    """B reproduces MODEL.md §1: d1 = r1 - a·r2 - r3, d2 = r1 + b·r2 - r4, d4 = r4 - c·r5 - u4 …"""
+    """B reproduces docs/model.md#vehicle: d1 = r1 - a·r2 - r3, d2 = r1 + b·r2 - r4, d4 = r4 - c·r5 - u4 …"""
     p = Tatra815Params(*([1.0] * 17), a=3.0, b=1.0, c=0.5)
     veh = tatra815(p).assemble()
     np.testing.assert_array_equal(

@@ -111,10 +111,27 @@ def test_docs_and_data_refer_to_nothing_outside_the_repository() -> None:
     assert not hits, "references outside the repository:\n" + "\n".join(hits)
 
 
-@pytest.mark.xfail(strict=True, reason="lead replaces src references after merge")
-def test_source_refers_to_nothing_outside_the_repository() -> None:
-    hits = _mentions_outside(sorted((ROOT / "src" / "pavedyn").rglob("*.py")))
+CODE = sorted(
+    p
+    for folder in ("src/pavedyn", "tests", "benchmarks")
+    for p in (ROOT / folder).rglob("*.py")
+    if p.name != "test_docs_model.py"
+)
+
+
+def test_code_refers_to_nothing_outside_the_repository() -> None:
+    hits = _mentions_outside(CODE)
     assert not hits, "references outside the repository:\n" + "\n".join(hits)
+
+
+def test_code_references_into_the_docs_resolve() -> None:
+    """Docstrings, messages and comments cite the model as docs/model.md#anchor: each anchor exists."""
+    cited = set()
+    for p in CODE:
+        cited |= set(re.findall(r"docs/([\w-]+\.md)#([\w-]+)", p.read_text(encoding="utf-8")))
+    assert ("model.md", "vehicle") in cited  # the pattern finds what is there
+    missing = [f"docs/{f}#{a}" for f, a in sorted(cited) if a not in anchors(ROOT / "docs" / f)]
+    assert not missing, f"no such heading: {missing}"
 
 
 def _citation() -> str:

@@ -54,7 +54,7 @@ def free_run() -> StudyResult:
 
 
 def _sine_sum(coef: np.ndarray, x: np.ndarray, y: np.ndarray, lx: float, ly: float) -> np.ndarray:
-    """Σ coef_mn·sin(mπx/lx)·sin(nπy/ly) on the grid x × y, written out here (MODEL.md §2)."""
+    """Σ coef_mn·sin(mπx/lx)·sin(nπy/ly) on the grid x × y, written out here (docs/model.md#slab)."""
     M, N = coef.shape
     out = np.zeros((x.size, y.size))
     for m in range(1, M + 1):
@@ -285,7 +285,7 @@ def test_map_figure_is_written_with_stresses(run: StudyResult, tmp_path: Path) -
     out = write_figures(run, tmp_path / "figures", [90.0])
     assert (tmp_path / "figures" / "stress_map_b_90kmh.png").is_file()
     assert (tmp_path / "figures" / "stress_map_b_90kmh.svg").is_file()
-    assert any("stress_map_b_90kmh" in str(png) for _, png in out)
+    assert any(path == "figures/stress_map_b_90kmh.png" and png[:4] == b"\x89PNG" for _, path, png in out)
 
 
 def test_stress_map_plot_draws_on_given_axes() -> None:

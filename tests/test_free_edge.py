@@ -163,7 +163,7 @@ def test_ioannides_corner_deflection(large_slab: FreeEdgeBasis) -> None:
 
 def test_interior_deflection_converges_with_basis_size() -> None:
     # Truncation error at the load point falls as 1/N² (the series tail of a point force,
-    # MODEL.md §6); a fitted order of at least 1.5 and errors shrinking at every step.
+    # docs/model.md#verification); a fitted order of at least 1.5 and errors shrinking at every step.
     plate = paper_plate(SIDE, SIDE, NU_W)
     ref = W.interior_deflection(1e4, K, ELL)
     sizes = np.array([10, 14, 20, 28])

@@ -66,7 +66,8 @@ def test_load_steps_on_at_the_free_edge() -> None:
     first has already deflected, sees the road under it drop by w(0, t) at once, so its tyre spring
     force jumps at the entry instant (a break of the schedule, where the integrator lands a step: the
     left and right limits are both observed). With simply supported edges w(0) = 0, and only the tyre
-    damper force jumps, by c_t·v·∂w/∂x (MODEL.md §3): measured 0.58 N against 16.6 N for free edges."""
+    damper force jumps, by c_t·v·∂w/∂x (docs/model.md#coupling): measured 0.58 N against 16.6 N for free
+    edges."""
     veh = _two_quarter_cars().assemble()
     t_entry = 2.0 / 20.0
     jumps = []

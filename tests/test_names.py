@@ -103,7 +103,7 @@ def test_the_report_escapes_names() -> None:
         metadata={"command": ["pavedyn", "run", "<i>case</i>.toml"]},
         resolved_case_toml='name = "<b>v</b>"',
         comparison=pd.DataFrame({"variant": ["<b>v</b>"], "quantity": ["w"], "paper": [1.0]}),
-        files=["figures/speed_<b>v</b>.png"],
+        files=[("figures/speed_<b>v</b>.png", 1000, "a <b>figure</b>")],
     )
     assert "<b>" not in text and "<i>" not in text
     assert "&lt;b&gt;v&lt;/b&gt;" in text and "&lt;i&gt;case&lt;/i&gt;" in text

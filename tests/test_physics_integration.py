@@ -22,13 +22,13 @@ from pavedyn.integrators import check_rk4_step, integrate_rk4
 from pavedyn.slab import SineBasis
 from pavedyn.vehicles import AssembledVehicle, Tatra815Params, moving_force, tatra815
 
-R0 = np.array([-0.01, 0.003, 0.0, 0.0, 0.0])  # the paper's variant a (MODEL.md §4)
+R0 = np.array([-0.01, 0.003, 0.0, 0.0, 0.0])  # the paper's variant a (docs/model.md#a-passage)
 SPEED = 20.0  # m/s (72 km/h)
 
 
 def test_rk4_converges_at_fourth_order() -> None:
     """Max error of w_mid over a moving-force passage falls as dt⁴: fitted log–log slope 4 ± 0.3
-    (MODEL.md §6 "time step").
+    (docs/model.md#verification "time step").
 
     Smooth case: one constant force (2×2 modes, ω_max = 1196 rad/s) whose passage has a single segment
     [0, lx/v] plus a free-vibration segment behind a zero-load trailing axle; steps land on the exit
@@ -110,7 +110,7 @@ def test_mirrored_wheel_path_gives_identical_passage() -> None:
 
 def test_mid_line_path_excites_no_even_modes() -> None:
     """A wheel path on the mid line y = ly/2 loads the modes by Y_n(ly/2) = sin(nπ/2), 0 for even n
-    (MODEL.md §2), so Σ_m Σ_(n even) q_mn stays at round-off (sin(π) = 1.2e-16): below 1e-12 of
+    (docs/model.md#slab), so Σ_m Σ_(n even) q_mn stays at round-off (sin(π) = 1.2e-16): below 1e-12 of
     Σ_m Σ_(n odd) q_mn (measured 4e-17). Observed by the RK4 kernel with 0/1 weights on the modes.
     Control: a path at y = 1.4 m gives an even-mode sum of 25 % of the odd one."""
     x_all = np.ones(3)
@@ -159,7 +159,8 @@ def test_rk4_stability_limit_is_real(vehicle: AssembledVehicle) -> None:
 
 
 def test_friction_law_of_the_vehicle_is_the_one_integrated() -> None:
-    """MODEL.md §1 offers R = f2·tanh(ḋ2/ḋc) as an option beside the default clip; the vehicle carries
+    """docs/model.md#vehicle offers R = f2·tanh(ḋ2/ḋc) as an option beside the default clip; the vehicle
+    carries
     the choice (``tatra815(..., friction_law="tanh")``) and the coupled system takes it from there, with
     no second default. The two laws give axle loads ~175 N apart at 72 km/h (measured), so a system
     that silently fell back to clip would give 0 difference and fail."""

@@ -1,6 +1,7 @@
 """Physics of the slab alone: the Navier series, a moving constant force, Westergaard's limit.
 
-Closed forms of MODEL.md §6; each test states its tolerance and where the remaining error comes from.
+Closed forms of docs/model.md#verification; each test states its tolerance and where the remaining error
+comes from.
 """
 
 from __future__ import annotations
@@ -22,7 +23,8 @@ Y_OFF_CENTRE = 1.4  # m: a wheel path off the mid line, so that even-n modes are
 def test_slow_passage_follows_navier_influence_line() -> None:
     """A constant force crossing at 0.5 m/s gives the static Navier series at its position.
 
-    Reference: MODEL.md §6, w(x, y) = (4P/(lx·ly))·Σ φ_mn(ξ, η)·φ_mn(x, y)/(D·λ_mn² + K) for the same
+    Reference: docs/model.md#verification, w(x, y) = (4P/(lx·ly))·Σ φ_mn(ξ, η)·φ_mn(x, y)/(D·λ_mn² + K) for
+    the same
     4×4 modes (:meth:`SineBasis.static_deflection`), at ξ = v·t, η = y_track, (x, y) = mid-slab.
 
     Slab damping raised to ω_b = 50 rad/s (ζ = 0.08 for mode 11) so that the entry transient dies
@@ -52,7 +54,8 @@ def test_moving_force_matches_closed_form_mode_by_mode() -> None:
     """A force of 100 kN at 250 m/s on a 3×3 basis, then 0.024 s of free vibration after it leaves.
 
     Reference: each q_mn is the damped oscillator q̈ + 2ω_b·q̇ + ω_mn²·q = (4P/(μ·lx·ly))·
-    sin(mπvt/lx)·sin(nπy/ly) while the force is on the slab, free afterwards (MODEL.md §6; Frýba,
+    sin(mπvt/lx)·sin(nπy/ly) while the force is on the slab, free afterwards (docs/model.md#verification;
+    Frýba,
     "Vibration of Solids and Structures under Moving Loads", beam case mode by mode: particular plus
     homogeneous solution), summed at mid-slab. A trailing axle of zero load keeps the passage running
     after the force leaves. Speed chosen so that Ω_11/ω_11 = 0.22: the response differs from the
@@ -86,7 +89,8 @@ def test_westergaard_interior_limit() -> None:
     """Centre deflection of a large simply supported slab tends to Westergaard's P/(8·√(K·D)).
 
     Reference: Westergaard (1926), interior load on an infinite plate on a Winkler foundation,
-    w0 = P/(8·K·ℓ²), ℓ = (D/K)^¼ (MODEL.md §6). Paper's plate and foundation, ℓ = 0.715 m; square slab
+    w0 = P/(8·K·ℓ²), ℓ = (D/K)^¼ (docs/model.md#verification). Paper's plate and foundation, ℓ = 0.715 m;
+    square slab
     L = 15 m = 21·ℓ. The simply supported edge acts as a mirror force at 2·7.5 m = 21·ℓ, whose
     influence decays as e^(−21/√2) ≈ 4e-7 of w0. Truncation to M×M modes drops the wave numbers
     outside the square |k_x|, |k_y| < Mπ/L; in the continuum limit that tail is
@@ -129,7 +133,7 @@ def test_westergaard_needs_a_large_slab() -> None:
 
 
 def test_free_edge_vs_support_sanity() -> None:
-    """The sine basis is simply supported (MODEL.md §2 note 2): every mode vanishes on the edges,
+    """The sine basis is simply supported (docs/model.md#slab): every mode vanishes on the edges,
     so the static deflection at an edge point is zero to round-off (1e-12 of the centre value)."""
     basis = SineBasis(PAPER_PLATE, PAPER_FOUNDATION, 8, 8)
     centre = float(basis.static_deflection(FORCE, 3.0, 1.875, 3.0, 1.875))
@@ -138,7 +142,7 @@ def test_free_edge_vs_support_sanity() -> None:
 
 
 def test_plate_constants() -> None:
-    """D = E·h³/(12·(1 − ν²)) and μ = ρ·h (MODEL.md §2) for the paper's slab: D = 45.0 MN·m,
+    """D = E·h³/(12·(1 − ν²)) and μ = ρ·h (docs/model.md#slab) for the paper's slab: D = 45.0 MN·m,
     μ = 600 kg/m² (paper section 4), to round-off; ω_11² from the modal stiffness by hand."""
     np.testing.assert_allclose(PAPER_PLATE.D, 37.5e9 * 0.24**3 / (12 * 0.96), rtol=1e-14)
     np.testing.assert_allclose(PAPER_PLATE.mu, 600.0, rtol=1e-14)

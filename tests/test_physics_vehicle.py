@@ -25,7 +25,7 @@ R0_TATRA = np.array([-0.01, 0.003, 0.002, -0.002, 0.001])
 
 
 def tatra_matrices(p: Tatra815Params) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """M, K, C of the Tatra on rigid ground written out from the equations of motion of MODEL.md §1
+    """M, K, C of the Tatra on rigid ground written out from the equations of motion of docs/model.md#vehicle
     (d1 = r1 − a·r2 − r3, d2 = r1 + b·r2 − r4, d3 = r3, d4 = r4 − c·r5, d5 = r4 + c·r5), by hand,
     independently of the assembly in :mod:`pavedyn.vehicles.model`."""
     a, b, c = p.a, p.b, p.c
@@ -46,7 +46,7 @@ def tatra_matrices(p: Tatra815Params) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 
 def test_tatra_static_loads() -> None:
-    """Static axle loads of the Tatra (MODEL.md §1, the paper's eq. (2)): G3 = g·(m1·b/s + m2),
+    """Static axle loads of the Tatra (docs/model.md#vehicle, the paper's eq. (2)): G3 = g·(m1·b/s + m2),
     G4 = G5 = ½·g·(m1·a/s + m3). The assembly gets them from a static solve of Bᵀ·s0 = −m·g, a
     different route, so agreement to 1e-12 (round-off of a 5×5 solve) checks both."""
     veh = tatra815(TATRA).assemble()
@@ -64,7 +64,7 @@ def test_tatra_static_loads() -> None:
 
 def test_tatra_static_loads_reproduce_paper() -> None:
     """The paper's G3 = 33 208 N and G4 = G5 = 47 161 N (section 4) with g = 9.81 m/s² and
-    b/s = 0.25535 (MODEL.md §1). Tolerance 1e-4: the paper rounds to whole newtons and b/s is given
+    b/s = 0.25535 (docs/model.md#vehicle). Tolerance 1e-4: the paper rounds to whole newtons and b/s is given
     to 5 digits here (5e-6 of b/s moves G3 by 5.6e-6·m1·g ≈ 0.6 N)."""
     s = 4.0
     veh = tatra815(replace(TATRA, a=(1 - 0.25535) * s, b=0.25535 * s)).assemble()
@@ -72,7 +72,7 @@ def test_tatra_static_loads_reproduce_paper() -> None:
 
 
 def test_tatra_assembled_matrices_match_equations_of_motion() -> None:
-    """Kᵥ = Bᵀ·diag(k)·B and Cᵥ of the assembly equal the matrices written out by hand from MODEL.md
+    """Kᵥ = Bᵀ·diag(k)·B and Cᵥ of the assembly equal the matrices written out by hand from docs/model.md
     §1, and the mass diagonal is (m1, Iy1, m2, m3, Iy3); exact to round-off (1e-12 relative)."""
     veh = tatra815(TATRA_LINEAR_DAMPED).assemble()
     M, K, C = tatra_matrices(TATRA_LINEAR_DAMPED)
@@ -85,7 +85,8 @@ def test_tatra_free_vibration_shows_eigh_frequencies() -> None:
     """Undamped linear Tatra (f2 = 0, all b_i = 0) released from r0 on rigid ground.
 
     Reference: modal superposition r(t) = Σ_i φ_i·(φ_iᵀ·M·r0)·cos(ω_i·t), with ω_i², φ_i from
-    ``scipy.linalg.eigh(K, M)`` (MODEL.md §6 "vehicle alone") of the hand-written K, M. Over 2.1 s,
+    ``scipy.linalg.eigh(K, M)`` (docs/model.md#verification "vehicle alone") of the hand-written K, M. Over
+    2.1 s,
     3 to 23 periods of the five modes (1.6 to 11.1 Hz), so a frequency off by 1e-4 would show.
 
     Tolerance 1e-4 of max|r_i| per dof: the stiff slab's compliance leaves 1.0e-5 (measured, worst
@@ -121,7 +122,7 @@ def test_tatra_damped_free_vibration_matches_state_space_eigenvalues() -> None:
     """Damped linear Tatra (f2 = 0, b_i ≠ 0) released from r0 on rigid ground.
 
     Reference: roots λ of the quadratic eigenvalue problem det(λ²·M + λ·C + K) = 0, i.e. the
-    eigenvalues of the state matrix A = [[0, I], [−M⁻¹K, −M⁻¹C]] (MODEL.md §6), and
+    eigenvalues of the state matrix A = [[0, I], [−M⁻¹K, −M⁻¹C]] (docs/model.md#verification), and
     x(t) = V·diag(e^{λt})·V⁻¹·x0 from its eigenvectors; hand-written M, K, C. Tolerance 1e-4 of
     max|r_i| as in the undamped case (measured 7.7e-6); all dampers 1 % stronger would change the
     response by 4.3e-3 of max|r_i|, 43× the tolerance.

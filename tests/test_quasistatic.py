@@ -16,7 +16,7 @@ BASIS = SineBasis(PLATE, Foundation(171.8e6), 5, 5)
 
 
 def test_single_force_follows_the_navier_influence_line() -> None:
-    """MODEL.md §6: a force P at (ξ, η) deflects the middle by the Navier series
+    """docs/model.md#verification: a force P at (ξ, η) deflects the middle by the Navier series
     (4P/(lx·ly))·Σ φ(ξ, η)·φ(lx/2, ly/2)/(D·λ² + K); the quasi-static passage must equal it at every
     position, to round-off (1e-12 relative), since both are the same truncated series."""
     system = CoupledSystem(moving_force([80e3], [0.0]).assemble(), BASIS, 1.2)

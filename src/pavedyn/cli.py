@@ -304,7 +304,7 @@ def _print_summary(summary: Any, comparison: Any, csv_path: Path, max_rows: int 
             rest = plural(len(summary) - max_rows, "more row")
             click.echo(f"… {rest} of {len(summary)} (every row and column: {csv_path})")
         return
-    table = Table(title="The paper's reported extremes beside ours (MODEL.md §5)")
+    table = Table(title="The paper's reported extremes beside ours (docs/model.md)")
     for c in ("variant", "quantity", "paper", "ours", "diff %", "paper at km/h", "ours at km/h"):
         table.add_column(c, justify="right")
     for _, r in comparison.iterrows():

@@ -1,4 +1,5 @@
-"""Comparison of a study's summary with reported extremes over speed (the paper's, MODEL.md §5)."""
+"""Comparison of a study's summary with reported extremes over speed (the paper's,
+docs/model.md#the-papers-reported-extremes)."""
 
 from __future__ import annotations
 

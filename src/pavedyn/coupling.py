@@ -1,4 +1,4 @@
-"""The vehicle–slab system of one passage (MODEL.md §3–4).
+"""The vehicle–slab system of one passage (docs/model.md#coupling and #a-passage).
 
 A wheel on the slab loads it and rides on its deflected surface; a wheel off it rolls on rigid, flat
 ground. At t = 0 the first axle is at x = 0 (entering the slab); the passage ends when the last axle
@@ -89,7 +89,7 @@ class CoupledSystem:
         y_track: wheel path y [m] of every axle; or several paths, between which each axle's load is
             split equally (e.g. the two wheels of an axle). The axle then rides on the mean deflection
             of its paths, the counterpart of the split load, so the coupling stays symmetric.
-        contact_patch: None for point contact (MODEL.md §3, the paper's); or the sides (a along x,
+        contact_patch: None for point contact (docs/model.md#coupling, the paper's); or the sides (a along x,
             b along y) [m] of a rectangle over which every wheel presses uniformly and whose mean
             deflection it rides on: the load rolls onto the slab over the patch length instead of
             appearing at once, and its modal forces decay for modes shorter than the patch. The
@@ -133,7 +133,7 @@ class CoupledSystem:
 
     @property
     def friction_law(self) -> str:
-        """The vehicle's friction law, ``"clip"`` or ``"tanh"`` (MODEL.md §1)."""
+        """The vehicle's friction law, ``"clip"`` or ``"tanh"`` (docs/model.md#vehicle)."""
         return self.vehicle.model.friction_law
 
     @property

@@ -1,7 +1,8 @@
 """The quasi-static passage: the same passage with the inertia of slab and vehicle ignored.
 
 At every instant the vehicle and the slab are in static equilibrium under the static axle loads G, the
-slab's deflection under the wheels feeding back into the tyres as in the dynamic model (MODEL.md §3).
+slab's deflection under the wheels feeding back into the tyres as in the dynamic model
+(docs/model.md#coupling).
 With w_j = Σ_k C_jk·ε_k·P_k (C the slab's static compliance between the contact points), u_j = −ε_j·w_j,
 member forces s = diag(k)·(B·r − S·u) and axle loads P = G − T·s (T picks the tyre of each axle), the
 unknowns (r, P) solve the linear system

@@ -364,7 +364,7 @@ def case_overview(case: Case) -> list[tuple[str, Any]]:
         ),
         (
             "vehicle",
-            f"{m.vehicle.model} ({_dofs_text(system)}; {'axles' if len(v.axle_ids) > 1 else 'axle'} "
+            f"{m.vehicle.model} ({_dofs_text(system)}, {'axles' if len(v.axle_ids) > 1 else 'axle'} "
             + ", ".join(map(str, v.axle_ids))
             + ")",
         ),
@@ -381,9 +381,9 @@ def case_overview(case: Case) -> list[tuple[str, Any]]:
         ("contact", contact),
         ("wheel path y_track", _paths(s.y_track)),
         ("foundation", f"Winkler, K = {m.foundation.K / 1e6:.4g} MN/m³"),
-        ("speeds", f"{min(speeds):g} to {max(speeds):g} km/h ({len(speeds)} speeds)"),
+        ("speeds", f"{min(speeds):g} to {max(speeds):g} km/h ({plural(len(speeds), 'speed')})"),
         ("variants", ", ".join(var.name for var in spec.variants)),
         ("integrator", f"{spec.integrator}, dt = {spec.dt:g} s"),
         ("time histories", f"every {spec.output_dt:g} s"),
-        ("extra outputs", ", ".join(outputs) or "none"),
+        *([("extra outputs", ", ".join(outputs))] if outputs else []),  # a row only when there are some
     ]

@@ -1,6 +1,7 @@
 """Results of passages and studies: summary values, decimated time histories, tables.
 
-Conventions at this edge (MODEL.md §4): deflection downwards positive, in mm; contact forces F_j with the
+Conventions at this edge (docs/model.md#outputs-and-signs): deflection downwards positive, in mm; contact
+forces F_j with the
 paper's sign (compression negative), in kN; wheel loads P_j = −F_j, downwards positive. Every summary
 column is documented once, in ``docs/case-files.md`` ("Columns of summary.csv").
 

@@ -1,6 +1,7 @@
 """Compiled kernels: the coupled equations of motion and the fixed-step RK4 passage.
 
-This module holds the only copy of the coupled equations (MODEL.md §1–3). They are split into the
+This module holds the only copy of the coupled equations (docs/model.md: vehicle, slab, coupling). They are
+split into the
 pieces every integrator composes:
 
 - :func:`x_factors`: X_m(x) = sin(mπx/lx) and its x-derivative at each axle (one sin and one cos per
@@ -182,7 +183,7 @@ def tabulated_slab_arrays(
         dphi: ∂φ_k/∂x at the same points [1/m], same shape.
         omega2: ω_k² [1/s²], shape (n_modes,).
         modal_mass: m_k = ∫∫μ·φ_k² dA [kg], shape (n_modes,) or scalar.
-        omega_b: the slab's damping ω_b [rad/s] (MODEL.md §2).
+        omega_b: the slab's damping ω_b [rad/s] (docs/model.md#slab).
         n_axles: axles of the vehicle.
         lx: slab length [m] spanned by the grid.
     """
@@ -238,7 +239,7 @@ def pack_vehicle(vehicle_arrays: tuple[Any, ...]) -> tuple[NDArray[np.float64], 
 
 @jit_borrow
 def road_under_axles(X, dX, A, Ad, v, eps, u, ud):
-    """Road surface under each axle (MODEL.md §3): u_j = -w(x_j), u̇_j = -(∂w/∂t + v·∂w/∂x) on the
+    """Road surface under each axle (docs/model.md#coupling): u_j = -w(x_j), u̇_j = -(∂w/∂t + v·∂w/∂x) on the
     slab, 0 on rigid ground. ``A[j, m] = Σ_n Y_n(y_j)·q_mn``, ``Ad[j, m]`` the same with q̇."""
     M = X.shape[1]
     for j in range(eps.size):
@@ -258,7 +259,7 @@ def road_under_axles(X, dX, A, Ad, v, eps, u, ud):
 @jit_borrow
 def member_forces(y, u, ud, fv, iv, friction_tanh, s, P):
     """Member forces ``s`` (tension positive) [N] and axle loads ``P`` (downwards positive) [N] for
-    the vehicle state ``y[:2n] = [r, ṙ]`` on the road ``u``, ``u̇`` (MODEL.md §1):
+    the vehicle state ``y[:2n] = [r, ṙ]`` on the road ``u``, ``u̇`` (docs/model.md#vehicle):
     d = B·r − u_c, s = k·d + b·ḋ + f·clip(ḋ/ḋc, −1, 1) (or tanh), P = G − s_tyre."""
     n = iv[0]
     nm = iv[1]
@@ -298,7 +299,7 @@ def member_forces(y, u, ud, fv, iv, friction_tanh, s, P):
 
 @jit_borrow
 def vehicle_rates(y, s, fv, iv, dy):
-    """dy[:n] = ṙ, dy[n:2n] = r̈ = M⁻¹·(−Bᵀ·s) (MODEL.md §1)."""
+    """dy[:n] = ṙ, dy[n:2n] = r̈ = M⁻¹·(−Bᵀ·s) (docs/model.md#vehicle)."""
     n = iv[0]
     nm = iv[1]
     f_B = n + 4 * nm + 2 * iv[2]
@@ -352,7 +353,7 @@ def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, d
     member_forces(y, u, ud, fv, iv, friction_tanh, s, P)
     vehicle_rates(y, s, fv, iv, dy)
 
-    # Slab modes (MODEL.md §2): q̈ = Σ_j ε_j·P_j·X_m(x_j)·Y_n(y_j)/m_mn − 2ω_b·q̇ − ω²·q.
+    # Slab modes (docs/model.md#slab): q̈ = Σ_j ε_j·P_j·X_m(x_j)·Y_n(y_j)/m_mn − 2ω_b·q̇ − ω²·q.
     for m in range(M):
         for nn in range(N):
             idx = m * N + nn

@@ -1,6 +1,6 @@
 """Exact modal propagation: an integrator whose step is not limited by the highest slab mode.
 
-Each slab mode is a damped oscillator q̈ + 2ω_b·q̇ + ω²·q = g(t) (MODEL.md §2). Over a step
+Each slab mode is a damped oscillator q̈ + 2ω_b·q̇ + ω²·q = g(t) (docs/model.md#slab). Over a step
 [t, t + h] the load g is replaced by its quadratic interpolant through t, t + h/2 and t + h, and the
 oscillator is propagated exactly under it (coefficients precomputed per mode and step length):
 for any ω·h the propagator of the free oscillator has eigenvalues of modulus e^{-ω_b·h} ≤ 1, so the

@@ -161,7 +161,7 @@ def _road_axles(st: Structure) -> list[int]:
 
 
 def _road_lines(st: Structure, y: str, X: str, dX: str, axles: list[int] | None = None) -> list[str]:
-    """Road under each axle that a member sees (or under ``axles``) (MODEL.md §3): u = −w,
+    """Road under each axle that a member sees (or under ``axles``) (docs/model.md#coupling): u = −w,
     u̇ = −(∂w/∂t + v·∂w/∂x), from the modal state in ``y`` (as :func:`kernels.rhs_x` and
     :func:`kernels.road_under_axles`)."""
     M, N = st.M, st.N
@@ -222,7 +222,7 @@ def _rates_lines(st: Structure, dy: str) -> list[str]:
 
 
 def _slab_lines(st: Structure, y: str, X: str, dy: str) -> list[str]:
-    """Slab modes (MODEL.md §2): q̈ = Σ_j ε_j·P_j·X_m(x_j)·Y_n(y_j)/m_mn − 2ω_b·q̇ − ω²·q."""
+    """Slab modes (docs/model.md#slab): q̈ = Σ_j ε_j·P_j·X_m(x_j)·Y_n(y_j)/m_mn − 2ω_b·q̇ − ω²·q."""
     M, N = st.M, st.N
     oq, oqd = 2 * st.n, 2 * st.n + M * N
     out = [
@@ -244,7 +244,8 @@ def _slab_lines(st: Structure, y: str, X: str, dy: str) -> list[str]:
 
 
 def _rhs_lines(st: Structure, y: str, X: str, dX: str, dy: str, P: str) -> list[str]:
-    """The coupled right-hand side (MODEL.md §1–3) as straight-line code: reads the state ``y`` and
+    """The coupled right-hand side (docs/model.md: vehicle, slab, coupling) as straight-line code: reads
+    the state ``y`` and
     the x-factors ``X``, ``dX``; writes ẏ into ``dy`` and the axle loads into ``P``. The same terms in
     the same order as :func:`pavedyn.integrators.kernels.rhs_x`."""
     return [

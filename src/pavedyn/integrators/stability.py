@@ -18,7 +18,7 @@ def rk4_amplification(z: NDArray[np.complex128]) -> NDArray[np.float64]:
 
 def vehicle_eigenvalues(system: CoupledSystem) -> NDArray[np.complex128]:
     """Eigenvalues [1/s] of the linear vehicle on rigid ground; friction inside its band acts as the
-    viscous damping f/ḋc (MODEL.md §1), the stiffest case for an explicit integrator."""
+    viscous damping f/ḋc (docs/model.md#vehicle), the stiffest case for an explicit integrator."""
     if system.vehicle.n_dof == 0:
         return np.zeros(0, dtype=complex)
     # numpy's eigvals (LAPACK geev, as scipy's): checking a step (`pavedyn validate`) needs no scipy

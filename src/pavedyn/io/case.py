@@ -114,7 +114,7 @@ class _Section(BaseModel):
 
 class Tatra815Section(_Section):
     """``model = "tatra815"``: the paper's plane Tatra 815, its 8 DOF being 5 mass dofs r1..r5 and 3
-    massless tyre contact points (axles 3, 4, 5; MODEL.md §1)."""
+    massless tyre contact points (axles 3, 4, 5; docs/model.md#vehicle)."""
 
     model: Literal["tatra815"] = Field(description="vehicle model")
     m1: Annotated[float, _pos("sprung body mass m1 [kg]"), _PLAUSIBLE_BODY_MASS]
@@ -225,7 +225,8 @@ VehicleSection = Annotated[
 
 
 class SlabSection(_Section):
-    """``[slab]``: Kirchhoff plate, simply supported sine basis of ``modes = [M, N]`` terms (MODEL.md §2)."""
+    """``[slab]``: Kirchhoff plate, simply supported sine basis of ``modes = [M, N]`` terms
+    (docs/model.md#slab)."""
 
     lx: Annotated[
         float,

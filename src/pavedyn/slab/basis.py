@@ -1,6 +1,6 @@
 """Modal bases of the slab.
 
-The sine basis of MODEL.md §2 is a tensor product, φ_mn(x, y) = X_m(x)·Y_n(y) with
+The sine basis of docs/model.md#slab is a tensor product, φ_mn(x, y) = X_m(x)·Y_n(y) with
 X_m = sin(mπx/lx) and Y_n = sin(nπy/ly): every evaluation is the outer product of an x factor and a y
 factor, so the cost of a coupled step grows linearly with M×N.
 """
@@ -21,7 +21,7 @@ from pavedyn.slab.plate import Foundation, Plate
 class SineBasis:
     """M×N sine modes of the simply supported plate on a Winkler foundation.
 
-    Each generalised coordinate obeys (MODEL.md §2, the paper's eq. (6)–(12))
+    Each generalised coordinate obeys (docs/model.md#slab, the paper's eq. (6)–(12))
 
         q̈_mn + 2·ω_b·q̇_mn + ω_mn²·q_mn = Σ_j ε_j·P_j·φ_mn(x_j, y_j) / m_mn,
 
@@ -93,7 +93,8 @@ class SineBasis:
     ) -> NDArray[np.float64]:
         """Navier series of the plate on a Winkler foundation under a force P at (ξ, η) [m]:
 
-        w(x, y) = (4P/(lx·ly))·Σ φ_mn(ξ, η)·φ_mn(x, y) / (D·λ_mn² + K), truncated to M×N (MODEL.md §6).
+        w(x, y) = (4P/(lx·ly))·Σ φ_mn(ξ, η)·φ_mn(x, y) / (D·λ_mn² + K), truncated to M×N
+        (docs/model.md#verification).
         """
         q = force * self.shapes(xi, eta) / (self.modal_mass * self.omega2)
         return self.deflection(q, x, y)

@@ -1,4 +1,4 @@
-"""The slab and its foundation (MODEL.md §2)."""
+"""The slab and its foundation (docs/model.md#slab)."""
 
 from __future__ import annotations
 

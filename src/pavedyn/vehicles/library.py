@@ -14,7 +14,7 @@ from pavedyn.vehicles.model import Axle, Dof, FrictionLaw, Member, VehicleModel
 
 @dataclass(frozen=True)
 class Tatra815Params:
-    """Parameters of the plane Tatra 815 model (MODEL.md §1); symbols are the paper's.
+    """Parameters of the plane Tatra 815 model (docs/model.md#vehicle); symbols are the paper's.
 
     Masses [kg], inertias [kg·m²], stiffnesses [N/m], dampings [N·s/m], friction force ``f2`` [N],
     regularisation velocity ``dc`` [m/s] (the paper's ḋc), lengths [m]: ``a`` from the body's centre of
@@ -46,7 +46,7 @@ class Tatra815Params:
 def tatra815(p: Tatra815Params, friction_law: FrictionLaw = "clip") -> VehicleModel:
     """The paper's plane model of the Tatra 815: 5 mass dofs, 3 contact points (axles 3, 4, 5).
 
-    Deformations (MODEL.md §1): d1 = r1 - a·r2 - r3, d2 = r1 + b·r2 - r4, d3 = r3 - u3,
+    Deformations (docs/model.md#vehicle): d1 = r1 - a·r2 - r3, d2 = r1 + b·r2 - r4, d3 = r3 - u3,
     d4 = r4 - c·r5 - u4, d5 = r4 + c·r5 - u5; friction acts in the rear suspension (member 2).
     """
     s = p.a + p.b

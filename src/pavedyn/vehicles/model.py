@@ -1,6 +1,7 @@
 """A plane multibody vehicle described as data and assembled once.
 
-One formulation serves every vehicle (MODEL.md §1). With ``r`` the mass coordinates (positive upwards,
+One formulation serves every vehicle (docs/model.md#vehicle). With ``r`` the mass coordinates (positive
+upwards,
 from static equilibrium) and ``u`` the road surface under each contact point (positive upwards), every
 connecting member has a deformation ``d_i = B_i · r - u_{c(i)}`` (the road term only for a tyre, whose
 contact point is ``c(i)``) and a force, tension positive,
@@ -89,7 +90,7 @@ class VehicleModel:
         dofs: mass degrees of freedom.
         members: springs/dampers/friction elements; tyres name their axle.
         axles: contact points, the first at offset 0.
-        friction_law: ``"clip"`` (MODEL.md §1 default) or ``"tanh"``.
+        friction_law: ``"clip"`` (docs/model.md#decisions-the-paper-leaves-open, the default) or ``"tanh"``.
     """
 
     name: str
