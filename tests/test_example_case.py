@@ -56,3 +56,16 @@ def _one_term_static_w_max_mm() -> float:
     on = (x >= 0.0) & (x <= lx)
     w = (G * np.sin(np.pi * x / lx) * on).sum(axis=1) / k11
     return float(w.max() * 1e3)
+
+
+def test_static_reference_of_the_figures_is_the_one_term_closed_form() -> None:
+    """The quasi-static w max that the figures draw as the static reference (StudyResult.w_static_max_mm)
+    is the closed form above: the Tatra 815 is statically determinate on its axles (front axle and
+    balanced tandem), so the moving static loads are G exactly; the passage's RK4 grid samples the
+    flat maximum finely (0.4 mm steps at 15 km/h), 1e-6 relative."""
+    import pavedyn
+
+    result = pavedyn.load_case(str(EXAMPLE)).run()
+    assert result.w_static_max_mm is not None
+    np.testing.assert_allclose(result.w_static_max_mm, _one_term_static_w_max_mm(), rtol=1e-6)
+    assert result.to_xarray().attrs["w_static_max_mm"] == result.w_static_max_mm

@@ -226,6 +226,7 @@ def speeds_figure(
     axle_ids: Sequence[int],
     G: Sequence[float],
     reported: Sequence[Reported] = (),
+    w_static_mm: float | None = None,
 ) -> Figure:
     """Extremes of each passage against speed, every variant in one figure: w_max and ΔF_j (the paper's
     Figs. 4–11), σ_max with stresses, the DAFs with quasi-static data. Each y range includes 0 (1 for a
@@ -236,6 +237,8 @@ def speeds_figure(
         axle_ids: the vehicle's axle ids.
         G: static axle loads [N], in the order of ``axle_ids``.
         reported: published extremes to overlay, labelled ``PAPER_LABEL``.
+        w_static_mm: the quasi-static w max [mm], the same at every speed (a dashed line on w max), when
+            the summary has no ``w_qs_max_mm`` column.
     """
     from matplotlib.lines import Line2D
 
@@ -268,6 +271,8 @@ def speeds_figure(
             first = groups[0][1]
             (line,) = ax.plot(first["speed_kmh"], first[ref], **REFERENCE)
             handles.setdefault("quasi-static (static loads moving)", line)
+        elif col == "w_max_mm" and w_static_mm is not None:
+            handles.setdefault("quasi-static (static loads moving)", ax.axhline(w_static_mm, **REFERENCE))
         for variant, column, speed, value in reported:
             if column == col and variant in colour:
                 ax.plot(
@@ -301,7 +306,12 @@ def speeds_figure(
     return fig
 
 
-def passages_figure(passages: Sequence[PassageResult], axle_ids: Sequence[int], G: Sequence[float]) -> Figure:
+def passages_figure(
+    passages: Sequence[PassageResult],
+    axle_ids: Sequence[int],
+    G: Sequence[float],
+    w_static_mm: float | None = None,
+) -> Figure:
     """Time courses of passages at one speed (one line per variant): the mid-slab deflection (its y range
     from 0, the quasi-static maximum as reference if the summary has it) and each contact force, with
     the static load −G_j as reference (its y range at least −G_j ± 15 %), the interval each axle is on
@@ -311,6 +321,7 @@ def passages_figure(passages: Sequence[PassageResult], axle_ids: Sequence[int], 
         passages: passages at the same speed (their schedules are the same).
         axle_ids: the vehicle's axle ids.
         G: static axle loads [N], in the order of ``axle_ids``.
+        w_static_mm: the quasi-static w max [mm], the reference where the summary has no ``w_qs_max_mm``.
     """
     from matplotlib.patches import Patch
 
@@ -323,7 +334,7 @@ def passages_figure(passages: Sequence[PassageResult], axle_ids: Sequence[int], 
         handles.setdefault(f"variant {p.variant}", line)
         for j, ax in enumerate(axes[1:]):
             ax.plot(p.t, p.F[:, j] * 1e-3, color=c)
-    w_qs = first.summary.get("w_qs_max_mm")
+    w_qs = first.summary.get("w_qs_max_mm", w_static_mm)
     reference = "static load −G" if w_qs is None else "static load −G, quasi-static w max"
     if w_qs is not None:
         axes[0].axhline(w_qs, **REFERENCE)

@@ -180,6 +180,8 @@ class StudyResult:
         stress_model: the stress model of the passages (:func:`pavedyn.stresses.stress_model`), None
             without stresses.
         modal_states: the modal states q go into :meth:`to_xarray` (``[output] modal_states``).
+        w_static_max_mm: the largest mid-slab deflection of the quasi-static passage [mm] (inertia
+            ignored; the same at every speed): the figures' static reference; None if unknown.
     """
 
     passages: tuple[PassageResult, ...]
@@ -190,6 +192,7 @@ class StudyResult:
     basis: ModalBasis | None = field(default=None, repr=False)
     stress_model: StressModel | None = field(default=None, repr=False)
     modal_states: bool = False
+    w_static_max_mm: float | None = None
 
     @property
     def variants(self) -> tuple[str, ...]:
@@ -268,6 +271,8 @@ class StudyResult:
             attrs={k: (str(v) if not isinstance(v, int | float | str) else v) for k, v in self.attrs.items()},
         )
         self._add_state_histories(ds, shape)
+        if self.w_static_max_mm is not None:
+            ds.attrs["w_static_max_mm"] = self.w_static_max_mm  # the quasi-static reference of w_max
         return ds
 
     def _add_state_histories(self, ds: xr.Dataset, shape: tuple[int, int, int]) -> None:

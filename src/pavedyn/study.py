@@ -356,7 +356,18 @@ def run_study(
         basis=system.basis,
         stress_model=stresses,
         modal_states=spec.modal_states,
+        w_static_max_mm=quasi_static_w_max(system, max(spec.speeds_kmh) * KMH, spec.dt) * 1e3,
     )
+
+
+def quasi_static_w_max(system: CoupledSystem, speed: float, dt: float) -> float:
+    """The largest mid-slab deflection [m] of the quasi-static passage (inertia of slab and vehicle
+    ignored): the static reference against which the dynamic w_max reads. It does not depend on the
+    speed; ``speed`` [m/s] and ``dt`` [s] set the grid of positions (that of the RK4 steps, as for
+    ``w_qs_max_mm``)."""
+    from pavedyn.quasistatic import quasi_static_passage
+
+    return float(quasi_static_passage(system, speed, dt).w_mid.max())
 
 
 @contextmanager

@@ -246,27 +246,28 @@ def write_figures(
     summary = result.summary()
     out: list[tuple[str, str, bytes]] = []
     reported = _reported(comparison)
+    quasi_static = "w_qs_max_mm" in summary or result.w_static_max_mm is not None
     style: Any = plotting.STYLE  # matplotlib's stubs want literal rcParams keys
     with matplotlib.rc_context(style):
-        fig = plotting.speeds_figure(summary, result.axle_ids, result.G, reported)
+        fig = plotting.speeds_figure(summary, result.axle_ids, result.G, reported, result.w_static_max_mm)
         caption = (
             "Extremes of each passage against speed: the largest mid-slab deflection w max and the "
             "dispersion ΔF of each contact force"
             + (", the largest bottom-fibre stress" if "sigma_max_MPa" in summary else "")
             + (", the dynamic amplification factors" if "daf_w" in summary else "")
             + ". Each y axis starts at 0 (a DAF axis includes 1)"
-            + ("; dashed: the quasi-static values" if "w_qs_max_mm" in summary else "")
+            + ("; dashed: the quasi-static values" if quasi_static else "")
             + ("; open diamonds: the paper's reported extremes." if reported else ".")
         )
         out.append((caption, f"{folder.name}/speed.png", save_figure(fig, folder / "speed")))
         for at in _nearest_speeds(result.speeds_kmh, passage_speeds_kmh):
             passages = [result.passage(v, at) for v in result.variants]
-            fig = plotting.passages_figure(passages, result.axle_ids, result.G)
+            fig = plotting.passages_figure(passages, result.axle_ids, result.G, result.w_static_max_mm)
             stem = f"passage_{at:g}kmh"
             caption = (
                 f"Passage at {at:g} km/h: mid-slab deflection and contact forces against time. Dashed: "
                 "the static axle loads −G"
-                + (" and the quasi-static w max" if "w_qs_max_mm" in summary else "")
+                + (" and the quasi-static w max" if quasi_static else "")
                 + "; shaded: while the axle is on the slab; dotted: axle entry and exit."
             )
             out.append((caption, f"{folder.name}/{stem}.png", save_figure(fig, folder / stem)))
