@@ -216,3 +216,19 @@ def test_the_report_counts_the_dofs_as_the_paper() -> None:
     assert vehicle == (
         "tatra815 (8 dofs: 5 mass dofs (r1, r2, r3, r4, r5) and 3 massless contact dofs, axles 3, 4, 5)"
     )
+
+
+def test_the_size_counts_probe_histories_and_modal_states(tmp_path: Path) -> None:
+    """With probes (a stress and a deflection each) and modal_states (q, one per mode) the byte estimate
+    is still 4 per stored value of histories.nc."""
+    path = _case(tmp_path, 2)
+    text = path.read_text(encoding="utf-8").replace(
+        "[output]\n", "[output]\nprobes = [[1.5, 1.875], [0.5, 1.0]]\nmodal_states = true\n"
+    )
+    path.write_text(text.replace("[slab]\n", "[slab]\nmodes = [2, 2]\n"), encoding="utf-8")
+    case = load_case(path)
+    size = case.size()
+    ds = case.run().to_xarray()
+    names = ("x_front", "w_mid", "F", "r", "sigma_probe", "w_probe", "q")
+    assert all(n in ds for n in names)
+    assert size.histories_bytes == 4 * sum(int(np.isfinite(ds[v].values).sum()) for v in names)

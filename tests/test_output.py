@@ -298,3 +298,21 @@ def test_dir_of_the_package_is_its_api() -> None:
     assert not {"Any", "TYPE_CHECKING", "annotations"} & set(dir(pavedyn))
     for name in pavedyn.__all__:
         assert getattr(pavedyn, name) is not None, name
+
+
+def test_write_outputs_of_the_paper_case_writes_the_comparison_as_the_command_line(tmp_path: Path) -> None:
+    """pavedyn.write_outputs and `pavedyn run` write the same paper comparison (before, the API wrote
+    none, and its figures lacked the paper's markers)."""
+    import pandas as pd
+    from click.testing import CliRunner
+
+    import pavedyn
+    from pavedyn.cli import main
+
+    case = pavedyn.load_case("paper")
+    pavedyn.write_outputs(case.run(), case, tmp_path / "api")
+    r = CliRunner().invoke(main, ["run", "paper", "--out", str(tmp_path / "cli"), "-q", "--no-figures"])
+    assert r.exit_code == 0, r.output
+    api = pd.read_csv(tmp_path / "api" / "paper_comparison.csv")
+    assert len(api) == 16
+    pd.testing.assert_frame_equal(api, pd.read_csv(tmp_path / "cli" / "paper_comparison.csv"))

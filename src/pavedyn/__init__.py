@@ -80,6 +80,7 @@ def write_outputs(
         report=opts.report,
         passage_speeds_kmh=opts.passage_speeds_kmh,
         case_overview=case_overview(case),
+        comparison=case.paper_comparison(result),
         wording=API,
     )
 

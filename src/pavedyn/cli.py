@@ -245,11 +245,7 @@ def run(case: str, out: Path | None, overwrite: bool, jobs: int, quiet: bool, no
 
         result = loaded.run(executor=ex, progress=progress)
     t2 = time.perf_counter()
-    comparison = None
-    if loaded.compares_with_paper():
-        from pavedyn.compare import compare, paper_reported
-
-        comparison = compare(result.summary(), paper_reported())
+    comparison = loaded.paper_comparison(result)
     opts = loaded.model.output
     write_study(
         result,

@@ -50,6 +50,8 @@ from pavedyn.vehicles import (
 if TYPE_CHECKING:
     from concurrent.futures import Executor
 
+    import pandas as pd
+
     from pavedyn.results import StudyResult
     from pavedyn.stresses import StressOptions  # scipy.linalg: imported when a case has stresses
     from pavedyn.study import ProgressCallback
@@ -581,6 +583,16 @@ class Case:
         same = all(getattr(self.model, s) == getattr(paper, s) for s in REQUIRED_SECTIONS)
         return self.name == "paper" or same
 
+    def paper_comparison(self, result: StudyResult) -> pd.DataFrame | None:
+        """The paper's reported extremes beside the result's (:func:`pavedyn.compare.compare`) where
+        :meth:`compares_with_paper`, else None: what ``pavedyn run`` and :func:`pavedyn.write_outputs`
+        write as paper_comparison.csv and show in the report and the figures."""
+        if not self.compares_with_paper():
+            return None
+        from pavedyn.compare import compare, paper_reported
+
+        return compare(result.summary(), paper_reported())
+
     def size(self) -> StudySize:
         """How large the study is: passages, integration steps, stored samples (:class:`StudySize`)."""
         from pavedyn.results import n_output_samples
@@ -592,11 +604,15 @@ class Case:
             steps += int(sched.steps(spec.dt).sum())
             samples += n_output_samples(sched.duration, spec.output_dt)
         n_var = len(spec.variants)
+        out = self.model.output
+        values = 2 + len(system.vehicle.offsets) + system.n_dof
+        values += 2 * len(out.probes)  # sigma_probe and w_probe
+        values += system.basis.n_modes if out.modal_states else 0  # q
         return StudySize(
             passages=n_var * len(spec.speeds_kmh),
             steps=n_var * steps,
             samples=n_var * samples,
-            values_per_sample=2 + len(system.vehicle.offsets) + system.n_dof,
+            values_per_sample=values,
             integrator=spec.integrator,
             histories=self.model.output.histories,
         )
@@ -649,7 +665,8 @@ class StudySize:
         steps: integration steps of all passages (for ``scipy``: points of its observation grid).
         samples: stored time-history samples of all passages (the output grid k·output_dt).
         values_per_sample: numbers stored per sample in histories.nc: x_front, w_mid, one contact
-            force per axle, one coordinate per vehicle dof.
+            force per axle, one coordinate per vehicle dof; with probes a stress and a deflection per
+            probe; with ``modal_states`` one modal coordinate per mode.
         integrator: the study's integrator.
         histories: whether histories.nc is written (``[output] histories``).
     """
@@ -1082,9 +1099,8 @@ def _cross_checks(data: dict[str, Any]) -> list[str]:
             if cls is not None and isinstance(r0, list) and len(r0) != len(cls.dof_names):
                 dofs = ", ".join(cls.dof_names) or "none"
                 problems.append(
-                    f"study.variants[{i}].r0 = {r0!r}: {len(r0)} "
-                    f"{'entry' if len(r0) == 1 else 'entries'}, the vehicle {model!r} has "
-                    f"{len(cls.dof_names)} dofs ({dofs})"
+                    f"study.variants[{i}].r0 = {r0!r}: {plural(len(r0), 'entry')}, the vehicle {model!r} "
+                    f"has {plural(len(cls.dof_names), 'dof')} ({dofs})"
                 )
         names = [str(v.get("name", "")) if isinstance(v, dict) else "" for v in variants]
         for i, name, other in clashing_names(names):
