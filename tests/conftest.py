@@ -1,8 +1,8 @@
 """Shared data and closed forms of the physics tests (tests/test_physics_*.py).
 
 The slab is the paper's (section 4, docs/model.md#parameters-given-and-not-given). The Tatra 815 springs,
-dampers and lengths are not in
-the paper; the values here are test data of a plausible size (b/s = 0.2553 as the paper's G fixes it),
+dampers and lengths are not in the paper; the values here are test data of a plausible size (b/s = 0.2553 as
+the paper's G fixes it),
 not the project's assumed or identified parameters.
 """
 

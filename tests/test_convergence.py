@@ -28,9 +28,8 @@ dt = 1e-3
 def test_w_max_follows_the_navier_series_and_the_needed_size_is_consistent() -> None:
     """At 1 m/s a single force crosses the slab quasi-statically (the passage lasts 6 s, the slab's
     first period is 10 ms), so w_max of each size is the maximum over the wheel path of that size's
-    Navier series at mid-slab (docs/model.md#verification), here within 0.5 % (dynamic part plus sampling
-    on 1 mm of
-    path). The 'needed' size is the first from which every size is within tolerance of the last."""
+    Navier series at mid-slab (docs/model.md#verification), here within 0.5 % (dynamic part plus sampling on 1
+    mm of path). The 'needed' size is the first from which every size is within tolerance of the last."""
     case = parse_case(CASE, "force")
     sizes = ((1, 1), (3, 3), (7, 7), (11, 11))
     conv = convergence(case, sizes, tolerance=0.02)

@@ -62,8 +62,7 @@ def test_modal_order_of_accuracy() -> None:
 
 def test_slow_passage_gives_navier_static_deflection() -> None:
     # docs/model.md#verification: a very slow passage of a constant force gives the static Navier series of
-    # the same
-    # M×N at every position. v = 0.5 m/s: the load's frequency πv/lx = 0.26 rad/s against ω₁₁ = 598
+    # the same M×N at every position. v = 0.5 m/s: the load's frequency πv/lx = 0.26 rad/s against ω₁₁ = 598
     # rad/s, dynamic amplification ~ 2e-7. The entry excites free vibration of relative size
     # ~1/(ω·t_cross) ~ 3e-4, so the slab is damped (ω_b = 2 rad/s) and positions after the first 2 s
     # are compared; tolerance 1e-5 of the peak. The step (5 ms) is 80× the RK4 limit of these 9×9

@@ -160,8 +160,8 @@ def test_rk4_stability_limit_is_real(vehicle: AssembledVehicle) -> None:
 
 def test_friction_law_of_the_vehicle_is_the_one_integrated() -> None:
     """docs/model.md#vehicle offers R = f2·tanh(ḋ2/ḋc) as an option beside the default clip; the vehicle
-    carries
-    the choice (``tatra815(..., friction_law="tanh")``) and the coupled system takes it from there, with
+    carries the choice (``tatra815(..., friction_law="tanh")``) and the coupled system takes it from there,
+    with
     no second default. The two laws give axle loads ~175 N apart at 72 km/h (measured), so a system
     that silently fell back to clip would give 0 difference and fail."""
     basis = SineBasis(PAPER_PLATE, PAPER_FOUNDATION, 1, 1)

@@ -1,7 +1,7 @@
 """Physics of the slab alone: the Navier series, a moving constant force, Westergaard's limit.
 
-Closed forms of docs/model.md#verification; each test states its tolerance and where the remaining error
-comes from.
+Closed forms of docs/model.md#verification; each test states its tolerance and where the remaining error comes
+from.
 """
 
 from __future__ import annotations
@@ -24,8 +24,7 @@ def test_slow_passage_follows_navier_influence_line() -> None:
     """A constant force crossing at 0.5 m/s gives the static Navier series at its position.
 
     Reference: docs/model.md#verification, w(x, y) = (4P/(lx·ly))·Σ φ_mn(ξ, η)·φ_mn(x, y)/(D·λ_mn² + K) for
-    the same
-    4×4 modes (:meth:`SineBasis.static_deflection`), at ξ = v·t, η = y_track, (x, y) = mid-slab.
+    the same 4×4 modes (:meth:`SineBasis.static_deflection`), at ξ = v·t, η = y_track, (x, y) = mid-slab.
 
     Slab damping raised to ω_b = 50 rad/s (ζ = 0.08 for mode 11) so that the entry transient dies
     out. Two errors are left, both known in size: the quasi-static lag of each mode, a relative
@@ -55,8 +54,7 @@ def test_moving_force_matches_closed_form_mode_by_mode() -> None:
 
     Reference: each q_mn is the damped oscillator q̈ + 2ω_b·q̇ + ω_mn²·q = (4P/(μ·lx·ly))·
     sin(mπvt/lx)·sin(nπy/ly) while the force is on the slab, free afterwards (docs/model.md#verification;
-    Frýba,
-    "Vibration of Solids and Structures under Moving Loads", beam case mode by mode: particular plus
+    Frýba, "Vibration of Solids and Structures under Moving Loads", beam case mode by mode: particular plus
     homogeneous solution), summed at mid-slab. A trailing axle of zero load keeps the passage running
     after the force leaves. Speed chosen so that Ω_11/ω_11 = 0.22: the response differs from the
     quasi-static one by 22 % of max|w| (asserted > 2 %), and the free vibration after the exit reaches
@@ -90,8 +88,7 @@ def test_westergaard_interior_limit() -> None:
 
     Reference: Westergaard (1926), interior load on an infinite plate on a Winkler foundation,
     w0 = P/(8·K·ℓ²), ℓ = (D/K)^¼ (docs/model.md#verification). Paper's plate and foundation, ℓ = 0.715 m;
-    square slab
-    L = 15 m = 21·ℓ. The simply supported edge acts as a mirror force at 2·7.5 m = 21·ℓ, whose
+    square slab L = 15 m = 21·ℓ. The simply supported edge acts as a mirror force at 2·7.5 m = 21·ℓ, whose
     influence decays as e^(−21/√2) ≈ 4e-7 of w0. Truncation to M×M modes drops the wave numbers
     outside the square |k_x|, |k_y| < Mπ/L; in the continuum limit that tail is
     (1 + 2/π)·L²/(π³·ℓ²·M²) of w0 (the 1/M² law), 4.6e-4 at M = 250 and 1.2e-4 at M = 500.

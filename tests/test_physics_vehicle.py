@@ -86,8 +86,7 @@ def test_tatra_free_vibration_shows_eigh_frequencies() -> None:
 
     Reference: modal superposition r(t) = Σ_i φ_i·(φ_iᵀ·M·r0)·cos(ω_i·t), with ω_i², φ_i from
     ``scipy.linalg.eigh(K, M)`` (docs/model.md#verification "vehicle alone") of the hand-written K, M. Over
-    2.1 s,
-    3 to 23 periods of the five modes (1.6 to 11.1 Hz), so a frequency off by 1e-4 would show.
+    2.1 s, 3 to 23 periods of the five modes (1.6 to 11.1 Hz), so a frequency off by 1e-4 would show.
 
     Tolerance 1e-4 of max|r_i| per dof: the stiff slab's compliance leaves 1.0e-5 (measured, worst
     dof; it scales with 1/K), RK4 at dt = half the stability limit adds < 1e-12.

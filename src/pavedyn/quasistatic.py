@@ -2,9 +2,9 @@
 
 At every instant the vehicle and the slab are in static equilibrium under the static axle loads G, the
 slab's deflection under the wheels feeding back into the tyres as in the dynamic model
-(docs/model.md#coupling).
-With w_j = Σ_k C_jk·ε_k·P_k (C the slab's static compliance between the contact points), u_j = −ε_j·w_j,
-member forces s = diag(k)·(B·r − S·u) and axle loads P = G − T·s (T picks the tyre of each axle), the
+(docs/model.md#coupling). With w_j = Σ_k C_jk·ε_k·P_k (C the slab's static compliance between the contact
+points), u_j = −ε_j·w_j, member forces s = diag(k)·(B·r − S·u) and axle loads P = G − T·s (T picks the tyre of
+each axle), the
 unknowns (r, P) solve the linear system
 
     Bᵀ·s = 0,    P + T·s = G.

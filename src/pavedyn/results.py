@@ -1,9 +1,8 @@
 """Results of passages and studies: summary values, decimated time histories, tables.
 
 Conventions at this edge (docs/model.md#outputs-and-signs): deflection downwards positive, in mm; contact
-forces F_j with the
-paper's sign (compression negative), in kN; wheel loads P_j = −F_j, downwards positive. Every summary
-column is documented once, in ``docs/case-files.md`` ("Columns of summary.csv").
+forces F_j with the paper's sign (compression negative), in kN; wheel loads P_j = −F_j, downwards positive.
+Every summary column is documented once, in ``docs/case-files.md`` ("Columns of summary.csv").
 
 With stresses or ``[output] modal_states`` a passage keeps its stored states (:class:`PassageStates`),
 from which :meth:`StudyResult.field` gives the deflection or bottom-fibre stress over the slab at an

@@ -1,8 +1,7 @@
 """Compiled kernels: the coupled equations of motion and the fixed-step RK4 passage.
 
 This module holds the only copy of the coupled equations (docs/model.md: vehicle, slab, coupling). They are
-split into the
-pieces every integrator composes:
+split into the pieces every integrator composes:
 
 - :func:`x_factors`: X_m(x) = sin(mπx/lx) and its x-derivative at each axle (one sin and one cos per
   axle, the higher harmonics by the Chebyshev recurrence), or for a tabulated basis

@@ -244,10 +244,9 @@ def _slab_lines(st: Structure, y: str, X: str, dy: str) -> list[str]:
 
 
 def _rhs_lines(st: Structure, y: str, X: str, dX: str, dy: str, P: str) -> list[str]:
-    """The coupled right-hand side (docs/model.md: vehicle, slab, coupling) as straight-line code: reads
-    the state ``y`` and
-    the x-factors ``X``, ``dX``; writes ẏ into ``dy`` and the axle loads into ``P``. The same terms in
-    the same order as :func:`pavedyn.integrators.kernels.rhs_x`."""
+    """The coupled right-hand side (docs/model.md: vehicle, slab, coupling) as straight-line code: reads the
+    state ``y`` and the x-factors ``X``, ``dX``; writes ẏ into ``dy`` and the axle loads into ``P``. The same
+    terms in the same order as :func:`pavedyn.integrators.kernels.rhs_x`."""
     return [
         *_state_lines(st, y),
         *_road_lines(st, y, X, dX),

@@ -1,9 +1,8 @@
 """A plane multibody vehicle described as data and assembled once.
 
 One formulation serves every vehicle (docs/model.md#vehicle). With ``r`` the mass coordinates (positive
-upwards,
-from static equilibrium) and ``u`` the road surface under each contact point (positive upwards), every
-connecting member has a deformation ``d_i = B_i · r - u_{c(i)}`` (the road term only for a tyre, whose
+upwards, from static equilibrium) and ``u`` the road surface under each contact point (positive upwards),
+every connecting member has a deformation ``d_i = B_i · r - u_{c(i)}`` (the road term only for a tyre, whose
 contact point is ``c(i)``) and a force, tension positive,
 
     s_i = k_i·d_i + b_i·ḋ_i + R_i(ḋ_i),     R_i = f_i · clip(ḋ_i / ḋc_i, -1, 1)
