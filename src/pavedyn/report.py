@@ -381,7 +381,12 @@ def case_overview(case: Case) -> list[tuple[str, Any]]:
         ("contact", contact),
         ("wheel path y_track", _paths(s.y_track)),
         ("foundation", f"Winkler, K = {m.foundation.K / 1e6:.4g} MN/m³"),
-        ("speeds", f"{min(speeds):g} to {max(speeds):g} km/h ({plural(len(speeds), 'speed')})"),
+        (
+            "speeds",
+            f"{speeds[0]:g} km/h"
+            if len(speeds) == 1
+            else f"{min(speeds):g} to {max(speeds):g} km/h ({plural(len(speeds), 'speed')})",
+        ),
         ("variants", ", ".join(var.name for var in spec.variants)),
         ("integrator", f"{spec.integrator}, dt = {spec.dt:g} s"),
         ("time histories", f"every {spec.output_dt:g} s"),
