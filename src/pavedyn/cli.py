@@ -320,19 +320,15 @@ def _print_summary(summary: Any, comparison: Any, csv_path: Path, max_rows: int 
 @click.argument("case")
 def validate(case: str) -> None:
     """Check CASE without running it: every problem is reported, exit code 2 if any."""
-    from pavedyn.integrators import check_modal_step, check_rk4_step
     from pavedyn.io.case import load_case
     from pavedyn.text import plural
 
     loaded = load_case(case)
     for note in loaded.notes():
         click.echo(f"note: {note}", err=True)
-    spec = loaded.study()
+    spec, limit = loaded.study(), loaded.built.step_limit
     msg = f"{case}: valid ({plural(len(spec.variants), 'variant')} × {plural(len(spec.speeds_kmh), 'speed')}"
-    if spec.integrator in ("rk4", "modal"):
-        # passed in load_case: this gives the limit
-        check = check_rk4_step if spec.integrator == "rk4" else check_modal_step
-        limit = check(loaded.system(), spec.dt)
+    if limit is not None:  # checked in load_case
         msg += f"; {spec.integrator} step {spec.dt:g} s, stability limit {limit:.3g} s"
     click.echo(msg + ")")
     click.echo(f"{loaded.name}: {loaded.size()}")

@@ -306,11 +306,13 @@ def run_study(
     executor: Executor | None = None,
     progress: ProgressCallback | None = None,
     attrs: dict[str, object] | None = None,
+    step_checked: bool = False,
 ) -> StudyResult:
     """All passages of ``spec``; ``progress(done, total)`` is called as passages finish.
 
-    The step is checked against the RK4 stability limit before anything runs. With an executor, the
-    slowest passages (lowest speeds, the longest) are submitted first.
+    The step is checked against the RK4 stability limit before anything runs, unless ``step_checked``
+    says the caller has done so for this system and step (``Case.run``: the case's builder). With an
+    executor, the slowest passages (lowest speeds, the longest) are submitted first.
     """
     for v in spec.variants:
         if v.r0 is not None and len(v.r0) != system.n_dof:
@@ -318,9 +320,9 @@ def run_study(
                 f"study.variants[{v.name!r}].r0 has {plural(len(v.r0), 'entry')}, vehicle "
                 f"{system.vehicle.model.name!r} has {system.n_dof}"
             )
-    if spec.integrator == "rk4":
+    if not step_checked and spec.integrator == "rk4":
         integrators.check_rk4_step(system, spec.dt)
-    elif spec.integrator == "modal":
+    elif not step_checked and spec.integrator == "modal":
         integrators.check_modal_step(system, spec.dt)
     stresses = None if spec.stresses is None else system_stress_model(system, spec.stresses)
     tasks = spec.tasks

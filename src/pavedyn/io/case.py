@@ -22,7 +22,7 @@ import math
 import re
 import tomllib
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal
 
@@ -30,13 +30,14 @@ from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, Validatio
 
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import InputError
+from pavedyn.io.build import MAX_STEPS_PER_PASSAGE as MAX_STEPS_PER_PASSAGE
+from pavedyn.io.build import BuildProblems, Built, build, build_system, study_size
+from pavedyn.io.build import StudySize as StudySize
 from pavedyn.io.names import clashing_names, name_problem
 from pavedyn.io.presets import Preset as Preset  # re-exported: the case module's public names
 from pavedyn.io.presets import _presets, bundled_cases
 from pavedyn.io.presets import presets as presets
-from pavedyn.slab import Foundation, Plate, make_basis
-from pavedyn.slab.loads import contact_patch
-from pavedyn.study import KMH, StudySpec, Variant, speeds_range
+from pavedyn.study import StudySpec, speeds_range
 from pavedyn.text import plural
 from pavedyn.vehicles import (
     QuarterCarParams,
@@ -53,7 +54,6 @@ if TYPE_CHECKING:
     import pandas as pd
 
     from pavedyn.results import StudyResult
-    from pavedyn.stresses import StressOptions  # scipy.linalg: imported when a case has stresses
     from pavedyn.study import ProgressCallback
 
 SECTIONS = ("vehicle", "slab", "foundation", "study", "output")
@@ -63,8 +63,6 @@ MAX_SPEEDS = 10_000
 """Most speeds a study may have (a guard against a range with a step far too small)."""
 MAX_MODES = 10_000
 """Most slab modes M·N (a guard: far more than any fixed step could resolve)."""
-MAX_STEPS_PER_PASSAGE = 10_000_000
-"""Most RK4 steps of one passage: every step is stored (about 80 bytes per dof), so more would not fit."""
 
 
 def _pos(description: str) -> Any:
@@ -504,55 +502,23 @@ class Case:
     resolved: dict[str, Any]
     model: CaseModel
 
+    @cached_property
+    def built(self) -> Built:
+        """The system, the study and the checked step, built once (:func:`pavedyn.io.build.build`)."""
+        return build(self.model, self._system)
+
+    @cached_property
+    def _system(self) -> CoupledSystem:
+        # Apart from `built`: a case made directly, whose step is not checked yet, has a system too.
+        return build_system(self.model)
+
     def system(self) -> CoupledSystem:
         """The vehicle on the slab."""
-        s, f = self.model.slab, self.model.foundation
-        plate = Plate(s.lx, s.ly, s.h, s.E, s.nu, s.rho, s.omega_b)
-        basis = make_basis(plate, Foundation(f.K), (s.modes[0], s.modes[1]), s.edges)
-        assembled = self.model.vehicle.build().assemble()
-        y_track = tuple(s.y_track) if isinstance(s.y_track, list) else s.y_track
-        patch = None
-        if s.contact == "patch":
-            out = self.model.output
-            n_paths = len(y_track) if isinstance(y_track, tuple) else 1
-            wheel = max((float(g) for g in assembled.G), default=0.0) / n_paths
-            patch = (
-                (float(out.contact_patch[0]), float(out.contact_patch[1]))
-                if out.contact_patch is not None
-                else contact_patch(wheel, out.tyre_pressure)
-            )
-        return CoupledSystem(assembled, basis, y_track, patch)
+        return self._system
 
     def study(self) -> StudySpec:
         """What to run: speeds, variants, time step, integrator."""
-        st = self.model.study
-        if st.variants is None:
-            variants: tuple[Variant, ...] = (Variant("rest"),)
-        else:
-            variants = tuple(Variant(v.name, None if v.r0 is None else tuple(v.r0)) for v in st.variants)
-        return StudySpec(
-            speeds_kmh=st.speeds(),
-            variants=variants,
-            dt=st.dt,
-            integrator=st.integrator,
-            output_dt=st.output_dt,
-            quasi_static=self.model.output.quasi_static,
-            stresses=self._stress_options(),
-            modal_states=self.model.output.modal_states,
-        )
-
-    def _stress_options(self) -> StressOptions | None:
-        out = self.model.output
-        if not (out.stresses or out.probes):
-            return None
-        from pavedyn.stresses import StressOptions
-
-        probes = tuple((float(p[0]), float(p[1])) for p in out.probes)
-        patch = None if out.contact_patch is None else (out.contact_patch[0], out.contact_patch[1])
-        size = None if out.static_functions is None else (out.static_functions[0], out.static_functions[1])
-        return StressOptions(
-            probes=probes, tyre_pressure=out.tyre_pressure, patch=patch, static_functions=size
-        )
+        return self.built.study
 
     def notes(self) -> list[str]:
         """Advice on a valid case: values far outside what their quantity takes (:class:`Plausible`),
@@ -595,27 +561,7 @@ class Case:
 
     def size(self) -> StudySize:
         """How large the study is: passages, integration steps, stored samples (:class:`StudySize`)."""
-        from pavedyn.results import n_output_samples
-
-        system, spec = self.system(), self.study()
-        steps = samples = 0
-        for speed in spec.speeds_kmh:
-            sched = system.schedule(speed * KMH)
-            steps += int(sched.steps(spec.dt).sum())
-            samples += n_output_samples(sched.duration, spec.output_dt)
-        n_var = len(spec.variants)
-        out = self.model.output
-        values = 2 + len(system.vehicle.offsets) + system.n_dof
-        values += 2 * len(out.probes)  # sigma_probe and w_probe
-        values += system.basis.n_modes if out.modal_states else 0  # q
-        return StudySize(
-            passages=n_var * len(spec.speeds_kmh),
-            steps=n_var * steps,
-            samples=n_var * samples,
-            values_per_sample=values,
-            integrator=spec.integrator,
-            histories=self.model.output.histories,
-        )
+        return study_size(self.built, self.model.output)
 
     def with_values(self, values: dict[str, Any]) -> Case:
         """A new case with some values replaced, by dotted key path (``{"study.dt": 5e-5}``,
@@ -645,6 +591,7 @@ class Case:
         return run_study(
             self.system(),
             spec,
+            step_checked=True,  # by the builder, when this case was validated
             executor=executor,
             progress=progress,
             attrs={
@@ -656,58 +603,10 @@ class Case:
         )
 
 
-@dataclass(frozen=True)
-class StudySize:
-    """The size of a study before it runs (:meth:`Case.size`).
-
-    Attributes:
-        passages: variants × speeds.
-        steps: integration steps of all passages (for ``scipy``: points of its observation grid).
-        samples: stored time-history samples of all passages (the output grid k·output_dt).
-        values_per_sample: numbers stored per sample in histories.nc: x_front, w_mid, one contact
-            force per axle, one coordinate per vehicle dof; with probes a stress and a deflection per
-            probe; with ``modal_states`` one modal coordinate per mode.
-        integrator: the study's integrator.
-        histories: whether histories.nc is written (``[output] histories``).
-    """
-
-    passages: int
-    steps: int
-    samples: int
-    values_per_sample: int
-    integrator: str
-    histories: bool
-
-    @property
-    def histories_bytes(self) -> int:
-        """Size [bytes] of the histories' data as float32 before compression (histories.nc pads
-        shorter passages with NaN, which compression removes, and compresses the rest further)."""
-        return 4 * self.samples * self.values_per_sample
-
-    def describe(self) -> str:
-        """One line for ``validate`` and ``run``."""
-        what = "RK4 steps" if self.integrator == "rk4" else f"{self.integrator} steps"
-        if self.integrator == "scipy":
-            what = "grid points (scipy)"
-        text = f"{plural(self.passages, 'passage')}, {self.steps:,} {what}; "
-        if not self.histories:
-            return text + "histories.nc not written ([output] histories = false)"
-        return text + (
-            f"histories.nc ≈ {_megabytes(self.histories_bytes)} before compression "
-            f"({self.samples:,} samples × {self.values_per_sample} values, float32)"
-        )
-
-    def __str__(self) -> str:
-        return self.describe()
-
-
-def _megabytes(n: int) -> str:
-    return f"{n / 1e6:.3g} MB" if n >= 1e5 else f"{n / 1e3:.3g} kB"
-
-
 @cache
 def _paper_model() -> CaseModel:
-    return parse_case(bundled_cases()["paper"], source="paper").model
+    # Compared by value only: not built (no system, no stability check for a comparison).
+    return _validated(tomllib.loads(bundled_cases()["paper"]), "paper", physics=False).model
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -1115,35 +1014,6 @@ def _cross_checks(data: dict[str, Any]) -> list[str]:
     return problems
 
 
-def _physics_checks(case: Case) -> list[str]:
-    """Checks that need the assembled system: the RK4 stability of ``study.dt``, and the size of a run."""
-    from pavedyn.integrators import check_modal_step, check_rk4_step
-
-    problems: list[str] = []
-    try:
-        system = case.system()
-    except ValueError as exc:  # a rule of the core the schema does not know yet
-        if str(exc).startswith("y_track"):  # with a contact patch, the patch must stay on the slab
-            return [f"slab.{exc}"]
-        return [f"vehicle: {exc}"]
-    st = case.model.study
-    if st.integrator in ("rk4", "modal"):
-        try:
-            (check_rk4_step if st.integrator == "rk4" else check_modal_step)(system, st.dt)
-        except InputError as exc:
-            problems.append(f"study.dt = {st.dt:g}: {exc}")
-    speeds = st.speeds()
-    length = system.basis.plate.lx + float(system.vehicle.offsets.max(initial=0.0))
-    slowest = length / (min(speeds) * KMH)
-    steps = slowest / st.dt
-    if steps > MAX_STEPS_PER_PASSAGE:
-        problems.append(
-            f"study.dt = {st.dt:g}: the slowest passage ({min(speeds):g} km/h, {slowest:.3g} s) would take "
-            f"{steps:.3g} steps, more than {MAX_STEPS_PER_PASSAGE:.0e}; use a larger dt or higher speeds"
-        )
-    return problems
-
-
 _TOML_POSITION = re.compile(r"\(at line (\d+), column (\d+)\)")
 
 
@@ -1163,6 +1033,12 @@ def _toml_problem(exc: tomllib.TOMLDecodeError, text: str) -> str:
 def case_from_dict(data: dict[str, Any], source: str = "<case>") -> Case:
     """Validate a case given as a dict (as TOML would parse it, presets by name or already applied);
     raises :class:`CaseError` listing every problem."""
+    return _validated(data, source, physics=True)
+
+
+def _validated(data: dict[str, Any], source: str, physics: bool) -> Case:
+    """The case of ``data``; with ``physics``, also built (:attr:`Case.built`), which checks what only
+    the assembled system can tell (pass 3 of the module's docstring)."""
     problems: list[str] = []
     failed: set[str] = set()
     data = _apply_presets(data, problems, failed)
@@ -1180,7 +1056,11 @@ def case_from_dict(data: dict[str, Any], source: str = "<case>") -> Case:
         # The name goes into the resolved case, so that rerunning case.resolved.toml keeps it.
         resolved = {"name": name, **{k: v for k, v in data.items() if k != "name"}}
         case = Case(name=name, resolved=resolved, model=model)
-        problems.extend(_physics_checks(case))
+        try:
+            if physics:
+                case.built  # noqa: B018 - built once here, kept on the case for every later caller
+        except BuildProblems as exc:
+            problems.extend(exc.problems)
         if not problems:
             return case
     raise CaseError(source, problems, plausibility_notes(data))

@@ -1,0 +1,212 @@
+"""The builder: a validated case's model turned into what runs — the coupled system, the study spec
+(with its stress options) and the checked stability limit of the step — once per case.
+
+:class:`pavedyn.io.case.Case` keeps the one :class:`Built` it makes (``Case.built``), and every caller
+(``run``, ``validate``, ``size``, the report's case overview, the command line) takes it from there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from pavedyn.coupling import CoupledSystem
+from pavedyn.errors import InputError
+from pavedyn.slab import Foundation, Plate, make_basis
+from pavedyn.slab.loads import contact_patch
+from pavedyn.study import KMH, StudySpec, Variant
+from pavedyn.text import plural
+
+if TYPE_CHECKING:
+    from pavedyn.io.case import CaseModel, OutputSection
+    from pavedyn.stresses import StressOptions  # scipy.linalg: imported when a case has stresses
+
+MAX_STEPS_PER_PASSAGE = 10_000_000
+"""Most RK4 steps of one passage: every step is stored (about 80 bytes per dof), so more would not fit."""
+
+
+@dataclass(frozen=True)
+class Built:
+    """What a case builds, once.
+
+    Attributes:
+        system: the vehicle on the slab.
+        study: what to run: speeds, variants, time step, integrator, stress options.
+        step_limit: the stability limit [s] that ``study.dt`` was checked against (RK4, or the
+            vehicle's under the modal integrator); None for ``scipy``, which has none.
+    """
+
+    system: CoupledSystem
+    study: StudySpec
+    step_limit: float | None
+
+
+class BuildProblems(InputError):
+    """The problems found while building a valid-looking case (each a line of a ``CaseError``)."""
+
+    def __init__(self, problems: list[str]) -> None:
+        self.problems = problems
+        super().__init__("; ".join(problems))
+
+
+def build(model: CaseModel, system: CoupledSystem | None = None) -> Built:
+    """The system (``system`` if given, already built from ``model``), the study and the checked step
+    of a case's model; raises :class:`BuildProblems` for what only the assembled physics can tell: a
+    rule of the core the schema does not know, the stability of ``study.dt``, the size of a passage."""
+    system = system if system is not None else build_system(model)
+    spec = build_study(model)
+    problems: list[str] = []
+    limit = None
+    if spec.integrator in ("rk4", "modal"):
+        from pavedyn.integrators import check_modal_step, check_rk4_step
+
+        try:
+            limit = (check_rk4_step if spec.integrator == "rk4" else check_modal_step)(system, spec.dt)
+        except InputError as exc:
+            problems.append(f"study.dt = {spec.dt:g}: {exc}")
+    slowest_kmh = min(spec.speeds_kmh)
+    length = system.basis.plate.lx + float(system.vehicle.offsets.max(initial=0.0))
+    slowest = length / (slowest_kmh * KMH)
+    steps = slowest / spec.dt
+    if steps > MAX_STEPS_PER_PASSAGE:
+        problems.append(
+            f"study.dt = {spec.dt:g}: the slowest passage ({slowest_kmh:g} km/h, {slowest:.3g} s) would take "
+            f"{steps:.3g} steps, more than {MAX_STEPS_PER_PASSAGE:.0e}; use a larger dt or higher speeds"
+        )
+    if problems:
+        raise BuildProblems(problems)
+    return Built(system=system, study=spec, step_limit=limit)
+
+
+def build_system(model: CaseModel) -> CoupledSystem:
+    """The vehicle on the slab; raises :class:`BuildProblems` for a rule of the core that the schema
+    does not know (a contact patch over the side of the slab)."""
+    try:
+        return _system(model)
+    except ValueError as exc:
+        if str(exc).startswith("y_track"):  # with a contact patch, the patch must stay on the slab
+            raise BuildProblems([f"slab.{exc}"]) from None
+        raise BuildProblems([f"vehicle: {exc}"]) from None
+
+
+def _system(model: CaseModel) -> CoupledSystem:
+    s, f = model.slab, model.foundation
+    plate = Plate(s.lx, s.ly, s.h, s.E, s.nu, s.rho, s.omega_b)
+    basis = make_basis(plate, Foundation(f.K), (s.modes[0], s.modes[1]), s.edges)
+    assembled = model.vehicle.build().assemble()
+    y_track = tuple(s.y_track) if isinstance(s.y_track, list) else s.y_track
+    patch = None
+    if s.contact == "patch":
+        out = model.output
+        n_paths = len(y_track) if isinstance(y_track, tuple) else 1
+        wheel = max((float(g) for g in assembled.G), default=0.0) / n_paths
+        patch = (
+            (float(out.contact_patch[0]), float(out.contact_patch[1]))
+            if out.contact_patch is not None
+            else contact_patch(wheel, out.tyre_pressure)
+        )
+    return CoupledSystem(assembled, basis, y_track, patch)
+
+
+def build_study(model: CaseModel) -> StudySpec:
+    """What to run: speeds, variants, time step, integrator, stress options."""
+    st = model.study
+    if st.variants is None:
+        variants: tuple[Variant, ...] = (Variant("rest"),)
+    else:
+        variants = tuple(Variant(v.name, None if v.r0 is None else tuple(v.r0)) for v in st.variants)
+    return StudySpec(
+        speeds_kmh=st.speeds(),
+        variants=variants,
+        dt=st.dt,
+        integrator=st.integrator,
+        output_dt=st.output_dt,
+        quasi_static=model.output.quasi_static,
+        stresses=stress_options(model.output),
+        modal_states=model.output.modal_states,
+    )
+
+
+def stress_options(out: OutputSection) -> StressOptions | None:
+    """The stress options of ``[output]``: None unless it asks for stresses or probes."""
+    if not (out.stresses or out.probes):
+        return None
+    from pavedyn.stresses import StressOptions
+
+    probes = tuple((float(p[0]), float(p[1])) for p in out.probes)
+    patch = None if out.contact_patch is None else (out.contact_patch[0], out.contact_patch[1])
+    size = None if out.static_functions is None else (out.static_functions[0], out.static_functions[1])
+    return StressOptions(probes=probes, tyre_pressure=out.tyre_pressure, patch=patch, static_functions=size)
+
+
+@dataclass(frozen=True)
+class StudySize:
+    """The size of a study before it runs (:func:`study_size`, ``Case.size``).
+
+    Attributes:
+        passages: variants × speeds.
+        steps: integration steps of all passages (for ``scipy``: points of its observation grid).
+        samples: stored time-history samples of all passages (the output grid k·output_dt).
+        values_per_sample: numbers stored per sample in histories.nc: x_front, w_mid, one contact
+            force per axle, one coordinate per vehicle dof; with probes a stress and a deflection per
+            probe; with ``modal_states`` one modal coordinate per mode.
+        integrator: the study's integrator.
+        histories: whether histories.nc is written (``[output] histories``).
+    """
+
+    passages: int
+    steps: int
+    samples: int
+    values_per_sample: int
+    integrator: str
+    histories: bool
+
+    @property
+    def histories_bytes(self) -> int:
+        """Size [bytes] of the histories' data as float32 before compression (histories.nc pads
+        shorter passages with NaN, which compression removes, and compresses the rest further)."""
+        return 4 * self.samples * self.values_per_sample
+
+    def describe(self) -> str:
+        """One line for ``validate`` and ``run``."""
+        what = "RK4 steps" if self.integrator == "rk4" else f"{self.integrator} steps"
+        if self.integrator == "scipy":
+            what = "grid points (scipy)"
+        text = f"{plural(self.passages, 'passage')}, {self.steps:,} {what}; "
+        if not self.histories:
+            return text + "histories.nc not written ([output] histories = false)"
+        return text + (
+            f"histories.nc ≈ {_megabytes(self.histories_bytes)} before compression "
+            f"({self.samples:,} samples × {self.values_per_sample} values, float32)"
+        )
+
+    def __str__(self) -> str:
+        return self.describe()
+
+
+def study_size(built: Built, out: OutputSection) -> StudySize:
+    """How large the built study is: passages, integration steps, stored samples."""
+    from pavedyn.results import n_output_samples
+
+    system, spec = built.system, built.study
+    steps = samples = 0
+    for speed in spec.speeds_kmh:
+        sched = system.schedule(speed * KMH)
+        steps += int(sched.steps(spec.dt).sum())
+        samples += n_output_samples(sched.duration, spec.output_dt)
+    n_var = len(spec.variants)
+    values = 2 + len(system.vehicle.offsets) + system.n_dof
+    values += 2 * len(out.probes)  # sigma_probe and w_probe
+    values += system.basis.n_modes if out.modal_states else 0  # q
+    return StudySize(
+        passages=n_var * len(spec.speeds_kmh),
+        steps=n_var * steps,
+        samples=n_var * samples,
+        values_per_sample=values,
+        integrator=spec.integrator,
+        histories=out.histories,
+    )
+
+
+def _megabytes(n: int) -> str:
+    return f"{n / 1e6:.3g} MB" if n >= 1e5 else f"{n / 1e3:.3g} kB"
