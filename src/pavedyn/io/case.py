@@ -1,4 +1,8 @@
-"""Case files (TOML): schema, presets, validation, and the objects a case builds.
+"""Case files (TOML): reading a case, reporting its problems, and the validated :class:`Case`.
+
+The case layer has three parts besides this one: the schema (:mod:`pavedyn.io.schema`, every section and
+key declared once), the presets (:mod:`pavedyn.io.presets`), and the builder (:mod:`pavedyn.io.build`,
+the system and the study a case runs, built once per case).
 
 A case has the sections ``[vehicle]``, ``[slab]``, ``[foundation]`` and ``[study]``, and an optional
 ``[output]``; keys are the paper's symbols in SI units (docs/case-files.md). A section may name a bundled
@@ -11,7 +15,8 @@ value. It runs in three passes, each over everything the pass before could read:
 2. each key on its own (pydantic, strict types: a string is never read as a number);
 3. checks across keys, done here on the raw values rather than in pydantic model validators — pydantic
    skips those as soon as one field of the model fails, which would hide e.g. a wheel path outside the
-   slab behind an unrelated typo — and, once the physics is readable, the RK4 stability of ``study.dt``.
+   slab behind an unrelated typo — and, once the physics is readable, what the builder finds (the RK4
+   stability of ``study.dt``, the size of a passage).
 """
 
 from __future__ import annotations
@@ -24,9 +29,9 @@ import tomllib
 from dataclasses import dataclass
 from functools import cache, cached_property
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal
+from typing import TYPE_CHECKING, Any
 
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError
+from pydantic import ValidationError
 
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import InputError
@@ -37,16 +42,35 @@ from pavedyn.io.names import clashing_names, name_problem
 from pavedyn.io.presets import Preset as Preset  # re-exported: the case module's public names
 from pavedyn.io.presets import _presets, bundled_cases
 from pavedyn.io.presets import presets as presets
-from pavedyn.study import StudySpec, speeds_range
-from pavedyn.text import plural
-from pavedyn.vehicles import (
-    QuarterCarParams,
-    Tatra815Params,
-    VehicleModel,
-    moving_force,
-    quarter_car,
-    tatra815,
+
+# The schema's names, re-exported: the case module's public names before the schema had its own.
+from pavedyn.io.schema import (
+    MAX_MODES,
+    MAX_SPEEDS,
+    REQUIRED_SECTIONS,
+    SECTIONS,
+    VEHICLE_MODELS,
+    CaseModel,
+    Plausible,
+    SpeedRange,
+    _container_class,
+    _section_class,
+    plausible_range,
 )
+from pavedyn.io.schema import FoundationSection as FoundationSection
+from pavedyn.io.schema import MovingForceSection as MovingForceSection
+from pavedyn.io.schema import OutputSection as OutputSection
+from pavedyn.io.schema import QuarterCarSection as QuarterCarSection
+from pavedyn.io.schema import SlabSection as SlabSection
+from pavedyn.io.schema import SpeedsKmh as SpeedsKmh
+from pavedyn.io.schema import StudySection as StudySection
+from pavedyn.io.schema import Tatra815Section as Tatra815Section
+from pavedyn.io.schema import VariantSection as VariantSection
+from pavedyn.io.schema import VehicleSection as VehicleSection
+from pavedyn.io.schema import plausible_ranges as plausible_ranges
+from pavedyn.io.schema import section_keys as section_keys
+from pavedyn.study import StudySpec
+from pavedyn.text import plural
 
 if TYPE_CHECKING:
     from concurrent.futures import Executor
@@ -55,418 +79,6 @@ if TYPE_CHECKING:
 
     from pavedyn.results import StudyResult
     from pavedyn.study import ProgressCallback
-
-SECTIONS = ("vehicle", "slab", "foundation", "study", "output")
-REQUIRED_SECTIONS = ("vehicle", "slab", "foundation", "study")
-
-MAX_SPEEDS = 10_000
-"""Most speeds a study may have (a guard against a range with a step far too small)."""
-MAX_MODES = 10_000
-"""Most slab modes M·N (a guard: far more than any fixed step could resolve)."""
-
-
-def _pos(description: str) -> Any:
-    return Field(gt=0.0, allow_inf_nan=False, description=description)
-
-
-def _nonneg(description: str) -> Any:
-    return Field(ge=0.0, allow_inf_nan=False, description=description)
-
-
-def _finite(description: str) -> Any:
-    return Field(allow_inf_nan=False, description=description)
-
-
-@dataclass(frozen=True)
-class Plausible:
-    """The values a physical quantity takes in practice, declared next to its key (as an ``Annotated``
-    entry, which pydantic keeps in the field's metadata and does not validate): a value outside
-    [low, high] earns a ``note:`` from ``validate`` and ``run`` (exit code unchanged; a unit typed
-    wrongly, MPa for Pa or mm for m, lands 10³–10⁶ away). The bounds are an order of magnitude or so
-    beyond typical values, so a real but unusual case is not flagged; docs/case-files.md lists them."""
-
-    low: float
-    high: float
-    unit: str
-    source: str
-
-
-_SRC_VEHICLE = (
-    "heavy road vehicles: the paper's Tatra 815; Cebon, Handbook of Vehicle–Road Interaction (1999)"
-)
-_SRC_TYRE = (
-    "a lorry tyre is ~1 MN/m per tyre, 0.6–0.9 MPa (Cebon 1999); the paper's lorry: 1.5–1.8 MN/m per axle"
-)
-_PLAUSIBLE_BODY_MASS = Plausible(500.0, 1e5, "kg", _SRC_VEHICLE + " (m1 = 11 475 kg)")
-_PLAUSIBLE_AXLE_MASS = Plausible(20.0, 1e4, "kg", _SRC_VEHICLE + " (m2 = 455 kg, m3 = 1070 kg)")
-_PLAUSIBLE_SUSPENSION = Plausible(1e4, 1e7, "N/m", _SRC_VEHICLE + " (k1 = 200 kN/m, k2 = 800 kN/m assumed)")
-_PLAUSIBLE_TYRE = Plausible(1e5, 1e8, "N/m", _SRC_TYRE)
-_PLAUSIBLE_GEOMETRY = Plausible(0.1, 20.0, "m", "vehicle dimensions: the paper's a = 3.3 m, c = 0.73 m")
-
-
-class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
-
-
-# ---------------------------------------------------------------------------------------------------
-# [vehicle]: one section class per vehicle model of the package
-
-
-class Tatra815Section(_Section):
-    """``model = "tatra815"``: the paper's plane Tatra 815, its 8 DOF being 5 mass dofs r1..r5 and 3
-    massless tyre contact points (axles 3, 4, 5; docs/model.md#vehicle)."""
-
-    model: Literal["tatra815"] = Field(description="vehicle model")
-    m1: Annotated[float, _pos("sprung body mass m1 [kg]"), _PLAUSIBLE_BODY_MASS]
-    m2: Annotated[float, _pos("front axle mass m2 [kg]"), _PLAUSIBLE_AXLE_MASS]
-    m3: Annotated[float, _pos("rear tandem bogie mass m3 [kg]"), _PLAUSIBLE_AXLE_MASS]
-    Iy1: Annotated[
-        float,
-        _pos("pitch moment of inertia of the body Iy1 [kg·m²]"),
-        Plausible(100.0, 1e6, "kg·m²", _SRC_VEHICLE + " (Iy1 = 31 149 kg·m²)"),
-    ]
-    Iy3: Annotated[
-        float,
-        _pos("pitch moment of inertia of the bogie Iy3 [kg·m²]"),
-        Plausible(10.0, 1e5, "kg·m²", _SRC_VEHICLE + " (Iy3 = 466 kg·m²)"),
-    ]
-    k1: Annotated[float, _pos("front suspension stiffness k1 [N/m]"), _PLAUSIBLE_SUSPENSION]
-    k2: Annotated[float, _pos("rear suspension stiffness k2 [N/m]"), _PLAUSIBLE_SUSPENSION]
-    k3: Annotated[float, _pos("front tyre stiffness k3 [N/m]"), _PLAUSIBLE_TYRE]
-    k4: Annotated[float, _pos("tyre stiffness of axle 4 k4 [N/m]"), _PLAUSIBLE_TYRE]
-    k5: Annotated[float, _pos("tyre stiffness of axle 5 k5 [N/m]"), _PLAUSIBLE_TYRE]
-    b1: Annotated[float, _nonneg("front suspension damping b1 [N·s/m]")]
-    b2: Annotated[float, _nonneg("rear suspension damping b2 [N·s/m]")]
-    b3: Annotated[float, _nonneg("front tyre damping b3 [N·s/m]")]
-    b4: Annotated[float, _nonneg("tyre damping of axle 4 b4 [N·s/m]")]
-    b5: Annotated[float, _nonneg("tyre damping of axle 5 b5 [N·s/m]")]
-    f2: Annotated[float, _nonneg("friction force of the rear suspension f2 [N]")]
-    dc: Annotated[float, _pos("regularisation velocity of the friction ḋc [m/s]")]
-    a: Annotated[float, _pos("centre of gravity of the body to the front axle a [m]"), _PLAUSIBLE_GEOMETRY]
-    b: Annotated[float, _pos("centre of gravity of the body to the bogie pivot b [m]"), _PLAUSIBLE_GEOMETRY]
-    c: Annotated[float, _pos("half the tandem spacing c [m]"), _PLAUSIBLE_GEOMETRY]
-    friction_law: Literal["clip", "tanh"] = Field(
-        default="clip", description='friction law: "clip" (the paper\'s, default) or "tanh" (smooth)'
-    )
-
-    dof_names: ClassVar[tuple[str, ...]] = ("r1", "r2", "r3", "r4", "r5")
-
-    def build(self) -> VehicleModel:
-        p = self.model_dump(exclude={"model", "friction_law"})
-        return tatra815(Tatra815Params(**p), friction_law=self.friction_law)
-
-
-class QuarterCarSection(_Section):
-    """``model = "quarter_car"``: sprung and unsprung mass, suspension and tyre (2 dofs, axle 1)."""
-
-    model: Literal["quarter_car"] = Field(description="vehicle model")
-    ms: Annotated[float, _pos("sprung mass [kg]"), _PLAUSIBLE_BODY_MASS]
-    mu_s: Annotated[float, _pos("unsprung mass [kg]"), _PLAUSIBLE_AXLE_MASS]
-    ks: Annotated[float, _pos("suspension stiffness [N/m]"), _PLAUSIBLE_SUSPENSION]
-    cs: Annotated[float, _nonneg("suspension damping [N·s/m]")]
-    kt: Annotated[float, _pos("tyre stiffness [N/m]"), _PLAUSIBLE_TYRE]
-    ct: Annotated[float, _nonneg("tyre damping [N·s/m]")]
-
-    dof_names: ClassVar[tuple[str, ...]] = ("z_sprung", "z_unsprung")
-
-    def build(self) -> VehicleModel:
-        return quarter_car(QuarterCarParams(**self.model_dump(exclude={"model"})))
-
-
-class MovingForceSection(_Section):
-    """``model = "moving_force"``: a train of constant forces, no dynamics (no dofs; axles 1, 2, …)."""
-
-    model: Literal["moving_force"] = Field(description="vehicle model")
-    forces_N: Annotated[
-        list[Annotated[float, Field(allow_inf_nan=False)]],
-        Field(min_length=1, description="forces on the road, downwards positive [N]"),
-        Plausible(
-            1e3,
-            1e6,
-            "N",
-            "axle loads of road vehicles: at most 115 kN per driving axle in the EU (Directive 96/53/EC)",
-        ),
-    ]
-    offsets_m: Annotated[
-        list[Annotated[float, Field(ge=0.0, allow_inf_nan=False)]],
-        Field(min_length=1, description="distance of each force behind the first [m]; the first is 0"),
-        Plausible(0.0, 50.0, "m", "road vehicles are at most 25.25 m long in the EU (Directive 96/53/EC)"),
-    ]
-
-    dof_names: ClassVar[tuple[str, ...]] = ()
-
-    def build(self) -> VehicleModel:
-        return moving_force(self.forces_N, self.offsets_m)
-
-
-VEHICLE_MODELS: dict[str, type[Tatra815Section | QuarterCarSection | MovingForceSection]] = {
-    "tatra815": Tatra815Section,
-    "quarter_car": QuarterCarSection,
-    "moving_force": MovingForceSection,
-}
-"""Every vehicle model of the package, by the name a case gives in ``vehicle.model``."""
-
-
-def _vehicle_tag(v: Any) -> str | None:
-    model = v.get("model") if isinstance(v, dict) else getattr(v, "model", None)
-    return model if isinstance(model, str) and model in VEHICLE_MODELS else None
-
-
-VehicleSection = Annotated[
-    Annotated[Tatra815Section, Tag("tatra815")]
-    | Annotated[QuarterCarSection, Tag("quarter_car")]
-    | Annotated[MovingForceSection, Tag("moving_force")],
-    Discriminator(_vehicle_tag),
-]
-
-
-# ---------------------------------------------------------------------------------------------------
-# [slab], [foundation]
-
-
-class SlabSection(_Section):
-    """``[slab]``: Kirchhoff plate, simply supported sine basis of ``modes = [M, N]`` terms
-    (docs/model.md#slab)."""
-
-    lx: Annotated[
-        float,
-        _pos("slab length along the road lx [m]"),
-        Plausible(1.0, 30.0, "m", "slabs of jointed pavements are 3.5–6 m long (the paper: 6 m)"),
-    ]
-    ly: Annotated[
-        float,
-        _pos("slab width ly [m]"),
-        Plausible(1.0, 20.0, "m", "a slab is one or two lanes wide, 3–4.5 m each (the paper: 3.75 m)"),
-    ]
-    h: Annotated[
-        float,
-        _pos("slab thickness h [m]"),
-        Plausible(0.05, 1.0, "m", "concrete pavement slabs are 0.15–0.40 m thick (the paper: 0.24 m)"),
-    ]
-    E: Annotated[
-        float,
-        _pos("Young's modulus of the concrete E [Pa]"),
-        Plausible(5e9, 1e11, "Pa", "EN 1992-1-1, Table 3.1: Ecm = 27–44 GPa (the paper: 37.5 GPa)"),
-    ]
-    nu: Annotated[
-        float,
-        Field(gt=-1.0, lt=0.5, allow_inf_nan=False, description="Poisson's ratio ν [-], −1 < ν < 0.5"),
-    ]
-    rho: Annotated[
-        float,
-        _pos("density of the concrete ρ [kg/m³]"),
-        Plausible(
-            1000.0,
-            3500.0,
-            "kg/m³",
-            "EN 1991-1-1, Table A.1: normal-weight concrete 2400 kg/m³ (the paper: 2500)",
-        ),
-    ]
-    omega_b: Annotated[float, _nonneg("circular frequency of damping ω_b [rad/s]")]
-    modes: Annotated[
-        list[Annotated[int, Field(ge=1)]],
-        Field(
-            min_length=2,
-            max_length=2,
-            description="size of the modal basis [M, N]: M functions along x and N along y, each ≥ 1",
-        ),
-    ]
-    edges: Literal["simply_supported", "free"] = Field(
-        default="simply_supported",
-        description='"simply_supported": the paper\'s sine basis; "free": the isolated slab\'s free '
-        "edges (Rayleigh–Ritz basis with its rigid heave, pitch and roll)",
-    )
-    contact: Literal["point", "patch"] = Field(
-        default="point",
-        description='how a wheel meets the slab: "point" (the paper\'s point contact) or "patch" (its '
-        "load spread over the tyre contact rectangle, [output] contact_patch or the square of area "
-        "G/tyre_pressure of the heaviest static wheel load G: the load rolls onto a free edge over "
-        "the patch length instead of appearing at once)",
-    )
-    y_track: Annotated[
-        float
-        | Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=1, max_length=4)],
-        Field(
-            description="wheel path y_track [m], 0 < y_track < ly; or a list of paths [y1, y2] between "
-            "which each axle's load is split equally (e.g. the wheel near the edge and the other)"
-        ),
-    ]
-
-
-class FoundationSection(_Section):
-    """``[foundation]``: Winkler foundation."""
-
-    K: Annotated[
-        float,
-        _pos("Winkler modulus of the foundation K [N/m³]"),
-        Plausible(
-            5e6,
-            1e9,
-            "N/m³",
-            "moduli of subgrade reaction are 13–400 MN/m³ (50–1500 pci; the paper: 171.8 MN/m³)",
-        ),
-    ]
-
-
-# ---------------------------------------------------------------------------------------------------
-# [study]
-
-
-_PLAUSIBLE_SPEED = Plausible(1.0, 250.0, "km/h", "road vehicles: the paper's study is 5–130 km/h")
-
-
-class SpeedRange(_Section):
-    """``speeds_kmh = {start, stop, step}``: from start to stop inclusive [km/h]."""
-
-    start: Annotated[float, _pos("first speed [km/h]"), _PLAUSIBLE_SPEED]
-    stop: Annotated[float, _pos("last speed [km/h], ≥ start"), _PLAUSIBLE_SPEED]
-    step: Annotated[float, _pos("speed step [km/h]")]
-
-
-def _speeds_tag(v: Any) -> str | None:
-    if isinstance(v, list | tuple):
-        return "list"
-    if isinstance(v, dict | SpeedRange):
-        return "range"
-    return None
-
-
-SpeedsKmh = Annotated[
-    Annotated[
-        list[Annotated[float, Field(gt=0.0, allow_inf_nan=False)]],
-        Field(min_length=1),
-        Tag("list"),
-    ]
-    | Annotated[SpeedRange, Tag("range")],
-    Discriminator(
-        _speeds_tag,
-        custom_error_type="speeds_type",
-        custom_error_message="must be a list of speeds or a table {start, stop, step} [km/h]",
-    ),
-]
-
-
-class VariantSection(_Section):
-    """``[[study.variants]]``: an initial state of the vehicle, velocities zero."""
-
-    name: Annotated[str, Field(min_length=1, description="label of the variant in tables and files")]
-    r0: Annotated[
-        list[Annotated[float, Field(allow_inf_nan=False)]] | None,
-        Field(description="initial coordinates, one per vehicle dof [m or rad]; omitted: at rest"),
-    ] = None
-
-
-class StudySection(_Section):
-    """``[study]``: what to run."""
-
-    speeds_kmh: Annotated[
-        SpeedsKmh, Field(description="speeds [km/h]: a list or {start, stop, step}"), _PLAUSIBLE_SPEED
-    ]
-    dt: Annotated[float, _pos("time step [s]: the RK4 step, or the observation grid of scipy")]
-    integrator: Literal["rk4", "scipy", "modal"] = Field(
-        default="rk4",
-        description='"rk4" (fixed step, the paper\'s), "scipy" (adaptive solve_ivp) or "modal" '
-        "(exact modal propagation: a step not limited by the highest slab mode, for many modes)",
-    )
-    output_dt: Annotated[float, _pos("interval of the stored time histories [s]")] = 1e-3
-    variants: Annotated[
-        list[VariantSection] | None,
-        Field(description="initial states of the vehicle; omitted: one variant 'rest'"),
-    ] = None
-
-    def speeds(self) -> tuple[float, ...]:
-        s = self.speeds_kmh
-        if isinstance(s, SpeedRange):
-            return speeds_range(s.start, s.stop, s.step)
-        return tuple(float(v) for v in s)
-
-
-# ---------------------------------------------------------------------------------------------------
-# [output]: which files a run writes (no physics, so every key has a default)
-
-
-class OutputSection(_Section):
-    """``[output]``: what a run writes besides summary.csv, case.resolved.toml and run.json."""
-
-    histories: bool = Field(default=True, description="write histories.nc (time histories, NetCDF)")
-    figures: bool = Field(default=True, description="write figures/ (PNG and SVG)")
-    report: bool = Field(default=True, description="write report.html (needs figures for its plots)")
-    stresses: bool = Field(
-        default=False,
-        description="add the largest bottom-fibre principal stress over the slab and the passage, "
-        "sigma_max_MPa (and where it is, x_sigma_max_m, y_sigma_max_m); implied by probes",
-    )
-    probes: Annotated[
-        list[
-            Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=2, max_length=2)]
-        ],
-        Field(
-            description="points [[x, y], ...] [m] on the slab: adds w_max_mm_p<i> (largest deflection "
-            "there) and sigma_max_MPa_p<i> (largest bottom-fibre principal stress there), i from 1"
-        ),
-    ] = []
-    tyre_pressure: Annotated[
-        float,
-        Field(
-            gt=0.0,
-            allow_inf_nan=False,
-            description='tyre contact pressure [Pa] for the stresses (and [slab] contact = "patch"): '
-            "each wheel's load acts on a square patch of area G/tyre_pressure, G its static load",
-        ),
-        Plausible(1e5, 2e6, "Pa", _SRC_TYRE),
-    ] = 0.8e6
-    contact_patch: Annotated[
-        list[Annotated[float, Field(gt=0.0, allow_inf_nan=False)]] | None,
-        Field(
-            min_length=2,
-            max_length=2,
-            description="sides [a, b] [m] of the tyre contact rectangle (a along x) for the stresses "
-            '(and [slab] contact = "patch"), instead of the square of area G/tyre_pressure',
-        ),
-        Plausible(0.05, 1.0, "m", "a lorry tyre's contact patch is 0.15–0.35 m a side (Cebon 1999)"),
-    ] = None
-    static_functions: Annotated[
-        list[Annotated[int, Field(ge=1)]] | None,
-        Field(
-            min_length=2,
-            max_length=2,
-            description="size [M, N] of the static reference model of the stresses (functions along x "
-            "and y, used for static solves only; at most 20000 in all with free edges); omitted: 4 per "
-            "side of the smallest tyre patch",
-        ),
-    ] = None
-    modal_states: bool = Field(
-        default=False,
-        description="also write the slab's modal coordinates q (time × mode, [m]) into histories.nc and "
-        "keep them for StudyResult.field; off by default for size (n_time × n_modes per passage)",
-    )
-    quasi_static: bool = Field(
-        default=False,
-        description="also run every passage quasi-statically (inertia ignored) and add the columns "
-        "w_qs_max_mm and daf_w = w_max / w_qs_max (dynamic amplification of the deflection)",
-    )
-    passage_speeds_kmh: Annotated[
-        list[Annotated[float, Field(gt=0.0, allow_inf_nan=False)]] | None,
-        Field(
-            description="speeds of the time-course figures (nearest computed); omitted: the one nearest 60"
-        ),
-    ] = None
-
-
-class CaseModel(_Section):
-    name: Annotated[
-        str | None,
-        Field(
-            min_length=1,
-            description="name of the case: the default output directory runs/<name>, the report's title; "
-            "omitted: the file's name without .toml",
-        ),
-    ] = None
-    vehicle: VehicleSection
-    slab: SlabSection
-    foundation: FoundationSection
-    study: StudySection
-    output: OutputSection = OutputSection()
 
 
 class CaseError(InputError):
@@ -623,30 +235,6 @@ _PLAUSIBLE_SECTIONS: tuple[tuple[str, str], ...] = (
 )
 
 
-def plausible_range(cls: type[_Section], key: str) -> Plausible | None:
-    """The plausible range declared with a key (None for a key without one)."""
-    return next((m for m in cls.model_fields[key].metadata if isinstance(m, Plausible)), None)
-
-
-def plausible_ranges() -> dict[str, Plausible]:
-    """Every declared plausible range, by key path (``vehicle.m1``, ``study.speeds_kmh.start``)."""
-    classes: list[tuple[str, type[_Section]]] = [("vehicle", c) for c in VEHICLE_MODELS.values()]
-    classes += [
-        ("slab", SlabSection),
-        ("foundation", FoundationSection),
-        ("study", StudySection),
-        ("study.speeds_kmh", SpeedRange),
-        ("output", OutputSection),
-    ]
-    out: dict[str, Plausible] = {}
-    for prefix, cls in classes:
-        for key in cls.model_fields:
-            p = plausible_range(cls, key)
-            if p is not None:
-                out[f"{prefix}.{key}"] = p
-    return out
-
-
 _FACTORS = {1e3: "10³", 1e6: "10⁶", 1e9: "10⁹", 1e-3: "10⁻³", 1e-6: "10⁻⁶", 1e-9: "10⁻⁹"}
 
 
@@ -709,38 +297,6 @@ def plausibility_notes(data: dict[str, Any]) -> list[str]:
 def _nearest(key: str, valid: list[str] | tuple[str, ...]) -> str:
     near = difflib.get_close_matches(key, list(valid), n=1, cutoff=0.5)
     return f" (did you mean {near[0]!r}?)" if near else ""
-
-
-def _section_class(section: str, data: Any) -> type[_Section] | None:
-    if section == "vehicle":
-        return VEHICLE_MODELS.get(str(data.get("model")) if isinstance(data, dict) else "")
-    others: dict[str, type[_Section]] = {
-        "slab": SlabSection,
-        "foundation": FoundationSection,
-        "study": StudySection,
-        "output": OutputSection,
-    }
-    return others.get(section)
-
-
-def section_keys(section: str, resolved: dict[str, Any]) -> tuple[str, ...] | None:
-    """The keys that ``[section]`` of a resolved case accepts (for the vehicle, those of its model);
-    None for a section the schema does not know."""
-    cls = _section_class(section, resolved.get(section))
-    return None if cls is None else tuple(cls.model_fields)
-
-
-def _container_class(loc: list[str], data: dict[str, Any]) -> type[_Section] | None:
-    """The section class that holds the last key of ``loc`` (for 'did you mean')."""
-    if len(loc) < 2:
-        return None
-    section = _section_class(loc[0], data.get(loc[0]))
-    if loc[0] == "study" and len(loc) >= 3:
-        if loc[1] == "speeds_kmh":
-            return SpeedRange
-        if loc[1] == "variants":
-            return VariantSection
-    return section if len(loc) == 2 else None
 
 
 def _description(loc: list[str], data: dict[str, Any]) -> str:

@@ -11,16 +11,15 @@ from typing import Any
 
 from pavedyn._version import __version__
 from pavedyn.errors import InputError
-from pavedyn.io.case import (
+from pavedyn.io.presets import Preset, presets
+from pavedyn.io.schema import (
     REQUIRED_SECTIONS,
     VEHICLE_MODELS,
     CaseModel,
     OutputSection,
-    Preset,
     StudySection,
     _Section,
     _section_class,
-    presets,
 )
 
 DEFAULT_PRESETS = {
