@@ -6,11 +6,11 @@ Validation and the reporting of problems are in :mod:`pavedyn.io.case`; this mod
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Annotated, Any, ClassVar, Literal
+from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal
 
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, create_model
 
+from pavedyn.parameters import Param, Plausible, declared
 from pavedyn.study import speeds_range
 from pavedyn.vehicles import (
     QuarterCarParams,
@@ -20,6 +20,8 @@ from pavedyn.vehicles import (
     quarter_car,
     tatra815,
 )
+from pavedyn.vehicles.library import SOURCE_TYRES
+from pavedyn.vehicles.model import FrictionLaw
 
 SECTIONS = ("vehicle", "slab", "foundation", "study", "output")
 REQUIRED_SECTIONS = ("vehicle", "slab", "foundation", "study")
@@ -42,31 +44,17 @@ def _finite(description: str) -> Any:
     return Field(allow_inf_nan=False, description=description)
 
 
-@dataclass(frozen=True)
-class Plausible:
-    """The values a physical quantity takes in practice, declared next to its key (as an ``Annotated``
-    entry, which pydantic keeps in the field's metadata and does not validate): a value outside
-    [low, high] earns a ``note:`` from ``validate`` and ``run`` (exit code unchanged; a unit typed
-    wrongly, MPa for Pa or mm for m, lands 10³–10⁶ away). The bounds are an order of magnitude or so
-    beyond typical values, so a real but unusual case is not flagged; docs/case-files.md lists them."""
-
-    low: float
-    high: float
-    unit: str
-    source: str
+def _field(p: Param) -> Any:
+    """A key's type and bounds from its declaration: a finite float within them, with its description
+    and plausible range (which pydantic keeps in the field's metadata and does not validate)."""
+    field = Field(gt=p.gt, ge=p.ge, lt=p.lt, allow_inf_nan=False, description=p.description)
+    plausible = p.plausible_range
+    return Annotated[float, field] if plausible is None else Annotated[float, field, plausible]
 
 
-_SRC_VEHICLE = (
-    "heavy road vehicles: the paper's Tatra 815; Cebon, Handbook of Vehicle–Road Interaction (1999)"
-)
-_SRC_TYRE = (
-    "a lorry tyre is ~1 MN/m per tyre, 0.6–0.9 MPa (Cebon 1999); the paper's lorry: 1.5–1.8 MN/m per axle"
-)
-_PLAUSIBLE_BODY_MASS = Plausible(500.0, 1e5, "kg", _SRC_VEHICLE + " (m1 = 11 475 kg)")
-_PLAUSIBLE_AXLE_MASS = Plausible(20.0, 1e4, "kg", _SRC_VEHICLE + " (m2 = 455 kg, m3 = 1070 kg)")
-_PLAUSIBLE_SUSPENSION = Plausible(1e4, 1e7, "N/m", _SRC_VEHICLE + " (k1 = 200 kN/m, k2 = 800 kN/m assumed)")
-_PLAUSIBLE_TYRE = Plausible(1e5, 1e8, "N/m", _SRC_TYRE)
-_PLAUSIBLE_GEOMETRY = Plausible(0.1, 20.0, "m", "vehicle dimensions: the paper's a = 3.3 m, c = 0.73 m")
+def _fields(params: type) -> dict[str, Any]:
+    """The fields of a section, one per declared parameter of the dataclass ``params``."""
+    return {name: _field(p) for name, p in declared(params).items()}
 
 
 class _Section(BaseModel):
@@ -74,71 +62,74 @@ class _Section(BaseModel):
 
 
 # ---------------------------------------------------------------------------------------------------
-# [vehicle]: one section class per vehicle model of the package
+# [vehicle]: one section class per vehicle model of the package, derived from the declarations of its
+# parameter class (pavedyn.vehicles.library) where it has one
 
 
-class Tatra815Section(_Section):
-    """``model = "tatra815"``: the paper's plane Tatra 815, its 8 DOF being 5 mass dofs r1..r5 and 3
-    massless tyre contact points (axles 3, 4, 5; docs/model.md#vehicle)."""
+class _VehicleSection(_Section):
+    """What every vehicle section has besides its keys: the model's name, its dofs (``r0`` of a
+    variant lists one value per dof), and the vehicle it builds."""
 
-    model: Literal["tatra815"] = Field(description="vehicle model")
-    m1: Annotated[float, _pos("sprung body mass m1 [kg]"), _PLAUSIBLE_BODY_MASS]
-    m2: Annotated[float, _pos("front axle mass m2 [kg]"), _PLAUSIBLE_AXLE_MASS]
-    m3: Annotated[float, _pos("rear tandem bogie mass m3 [kg]"), _PLAUSIBLE_AXLE_MASS]
-    Iy1: Annotated[
-        float,
-        _pos("pitch moment of inertia of the body Iy1 [kg·m²]"),
-        Plausible(100.0, 1e6, "kg·m²", _SRC_VEHICLE + " (Iy1 = 31 149 kg·m²)"),
-    ]
-    Iy3: Annotated[
-        float,
-        _pos("pitch moment of inertia of the bogie Iy3 [kg·m²]"),
-        Plausible(10.0, 1e5, "kg·m²", _SRC_VEHICLE + " (Iy3 = 466 kg·m²)"),
-    ]
-    k1: Annotated[float, _pos("front suspension stiffness k1 [N/m]"), _PLAUSIBLE_SUSPENSION]
-    k2: Annotated[float, _pos("rear suspension stiffness k2 [N/m]"), _PLAUSIBLE_SUSPENSION]
-    k3: Annotated[float, _pos("front tyre stiffness k3 [N/m]"), _PLAUSIBLE_TYRE]
-    k4: Annotated[float, _pos("tyre stiffness of axle 4 k4 [N/m]"), _PLAUSIBLE_TYRE]
-    k5: Annotated[float, _pos("tyre stiffness of axle 5 k5 [N/m]"), _PLAUSIBLE_TYRE]
-    b1: Annotated[float, _nonneg("front suspension damping b1 [N·s/m]")]
-    b2: Annotated[float, _nonneg("rear suspension damping b2 [N·s/m]")]
-    b3: Annotated[float, _nonneg("front tyre damping b3 [N·s/m]")]
-    b4: Annotated[float, _nonneg("tyre damping of axle 4 b4 [N·s/m]")]
-    b5: Annotated[float, _nonneg("tyre damping of axle 5 b5 [N·s/m]")]
-    f2: Annotated[float, _nonneg("friction force of the rear suspension f2 [N]")]
-    dc: Annotated[float, _pos("regularisation velocity of the friction ḋc [m/s]")]
-    a: Annotated[float, _pos("centre of gravity of the body to the front axle a [m]"), _PLAUSIBLE_GEOMETRY]
-    b: Annotated[float, _pos("centre of gravity of the body to the bogie pivot b [m]"), _PLAUSIBLE_GEOMETRY]
-    c: Annotated[float, _pos("half the tandem spacing c [m]"), _PLAUSIBLE_GEOMETRY]
-    friction_law: Literal["clip", "tanh"] = Field(
-        default="clip", description='friction law: "clip" (the paper\'s, default) or "tanh" (smooth)'
-    )
+    model: str
+    dof_names: ClassVar[tuple[str, ...]] = ()
 
+    def build(self) -> VehicleModel:
+        raise NotImplementedError
+
+    def _params(self, cls: type) -> dict[str, float]:
+        return {name: getattr(self, name) for name in declared(cls)}
+
+
+class _Tatra815(_VehicleSection):
     dof_names: ClassVar[tuple[str, ...]] = ("r1", "r2", "r3", "r4", "r5")
 
     def build(self) -> VehicleModel:
-        p = self.model_dump(exclude={"model", "friction_law"})
-        return tatra815(Tatra815Params(**p), friction_law=self.friction_law)
+        return tatra815(Tatra815Params(**self._params(Tatra815Params)), friction_law=self.friction_law)
+
+    if TYPE_CHECKING:  # a key of the generated section (below), typed here for the method above
+        friction_law: FrictionLaw
 
 
-class QuarterCarSection(_Section):
-    """``model = "quarter_car"``: sprung and unsprung mass, suspension and tyre (2 dofs, axle 1)."""
-
-    model: Literal["quarter_car"] = Field(description="vehicle model")
-    ms: Annotated[float, _pos("sprung mass [kg]"), _PLAUSIBLE_BODY_MASS]
-    mu_s: Annotated[float, _pos("unsprung mass [kg]"), _PLAUSIBLE_AXLE_MASS]
-    ks: Annotated[float, _pos("suspension stiffness [N/m]"), _PLAUSIBLE_SUSPENSION]
-    cs: Annotated[float, _nonneg("suspension damping [N·s/m]")]
-    kt: Annotated[float, _pos("tyre stiffness [N/m]"), _PLAUSIBLE_TYRE]
-    ct: Annotated[float, _nonneg("tyre damping [N·s/m]")]
-
+class _QuarterCar(_VehicleSection):
     dof_names: ClassVar[tuple[str, ...]] = ("z_sprung", "z_unsprung")
 
     def build(self) -> VehicleModel:
-        return quarter_car(QuarterCarParams(**self.model_dump(exclude={"model"})))
+        return quarter_car(QuarterCarParams(**self._params(QuarterCarParams)))
 
 
-class MovingForceSection(_Section):
+def _vehicle_fields(model: str, params: type, **extra: Any) -> dict[str, Any]:
+    """The keys of a vehicle section: ``model``, one per declared parameter, then ``extra``."""
+    return {"model": (Literal[model], Field(description="vehicle model")), **_fields(params), **extra}
+
+
+Tatra815Section: type[_Tatra815] = create_model(
+    "Tatra815Section",
+    __base__=_Tatra815,
+    __module__=__name__,
+    __doc__="""``model = "tatra815"``: the paper's plane Tatra 815, its 8 DOF being 5 mass dofs r1..r5
+    and 3 massless tyre contact points (axles 3, 4, 5; docs/model.md#vehicle).""",
+    **_vehicle_fields(
+        "tatra815",
+        Tatra815Params,
+        friction_law=(
+            Literal["clip", "tanh"],
+            Field(
+                default="clip", description='friction law: "clip" (the paper\'s, default) or "tanh" (smooth)'
+            ),
+        ),
+    ),
+)
+
+QuarterCarSection: type[_QuarterCar] = create_model(
+    "QuarterCarSection",
+    __base__=_QuarterCar,
+    __module__=__name__,
+    __doc__="""``model = "quarter_car"``: sprung and unsprung mass, suspension and tyre (2 dofs, axle 1).""",
+    **_vehicle_fields("quarter_car", QuarterCarParams),
+)
+
+
+class MovingForceSection(_VehicleSection):
     """``model = "moving_force"``: a train of constant forces, no dynamics (no dofs; axles 1, 2, …)."""
 
     model: Literal["moving_force"] = Field(description="vehicle model")
@@ -164,7 +155,7 @@ class MovingForceSection(_Section):
         return moving_force(self.forces_N, self.offsets_m)
 
 
-VEHICLE_MODELS: dict[str, type[Tatra815Section | QuarterCarSection | MovingForceSection]] = {
+VEHICLE_MODELS: dict[str, type[_VehicleSection]] = {
     "tatra815": Tatra815Section,
     "quarter_car": QuarterCarSection,
     "moving_force": MovingForceSection,
@@ -177,12 +168,15 @@ def _vehicle_tag(v: Any) -> str | None:
     return model if isinstance(model, str) and model in VEHICLE_MODELS else None
 
 
-VehicleSection = Annotated[
-    Annotated[Tatra815Section, Tag("tatra815")]
-    | Annotated[QuarterCarSection, Tag("quarter_car")]
-    | Annotated[MovingForceSection, Tag("moving_force")],
-    Discriminator(_vehicle_tag),
-]
+if TYPE_CHECKING:  # the generated sections are values to mypy: the base class types their use
+    VehicleSection = _VehicleSection
+else:
+    VehicleSection = Annotated[
+        Annotated[Tatra815Section, Tag("tatra815")]
+        | Annotated[QuarterCarSection, Tag("quarter_car")]
+        | Annotated[MovingForceSection, Tag("moving_force")],
+        Discriminator(_vehicle_tag),
+    ]
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -378,7 +372,7 @@ class OutputSection(_Section):
             description='tyre contact pressure [Pa] for the stresses (and [slab] contact = "patch"): '
             "each wheel's load acts on a square patch of area G/tyre_pressure, G its static load",
         ),
-        Plausible(1e5, 2e6, "Pa", _SRC_TYRE),
+        Plausible(1e5, 2e6, "Pa", SOURCE_TYRES),
     ] = 0.8e6
     contact_patch: Annotated[
         list[Annotated[float, Field(gt=0.0, allow_inf_nan=False)]] | None,

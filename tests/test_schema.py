@@ -1,0 +1,93 @@
+"""The schema derives the vehicle sections from the parameters' declarations (pavedyn.parameters),
+which live next to each vehicle's parameter class: one declaration per parameter (issue 11, point 5)."""
+
+from __future__ import annotations
+
+import dataclasses
+import pickle
+
+import pytest
+
+from pavedyn.io.case import CaseError, case_from_dict, load_case
+from pavedyn.io.schema import VEHICLE_MODELS, QuarterCarSection, Tatra815Section
+from pavedyn.parameters import Param, declared
+from pavedyn.vehicles import QuarterCarParams, Tatra815Params
+
+DERIVED = [(Tatra815Section, Tatra815Params), (QuarterCarSection, QuarterCarParams)]
+
+
+@pytest.mark.parametrize(("section", "params"), DERIVED, ids=lambda c: c.__name__)
+def test_every_declared_parameter_is_a_key_with_its_declaration(section: type, params: type) -> None:
+    fields = section.model_fields
+    for name, p in declared(params).items():
+        f = fields[name]
+        assert f.description == f"{p.doc} [{p.unit}]"
+        assert f.is_required()
+        bounds = {type(m).__name__: m for m in f.metadata}
+        assert (bounds["Gt"].gt if "Gt" in bounds else None) == p.gt, name
+        assert (bounds["Ge"].ge if "Ge" in bounds else None) == p.ge, name
+        assert bounds["AllowInfNan"].allow_inf_nan is False
+        if p.plausible is None:
+            assert "Plausible" not in bounds, name
+        else:
+            low, high, source = p.plausible
+            plausible = bounds["Plausible"]
+            assert (plausible.low, plausible.high, plausible.unit, plausible.source) == (
+                low,
+                high,
+                p.unit,
+                source,
+            )
+    # The section has the declared keys and nothing else but the model (and the friction law).
+    extra = {"model", "friction_law"} if params is Tatra815Params else {"model"}
+    assert set(fields) == set(declared(params)) | extra
+
+
+def test_every_parameter_of_the_dataclasses_is_declared() -> None:
+    for params in (Tatra815Params, QuarterCarParams):
+        for f in dataclasses.fields(params):
+            assert isinstance(f.metadata.get("param"), Param), f"{params.__name__}.{f.name}"
+
+
+def test_a_declared_bound_is_enforced_with_its_description() -> None:
+    case = load_case("paper")
+    with pytest.raises(CaseError) as err:
+        case.with_values({"vehicle.m1": 0.0})
+    assert err.value.problems == ["vehicle.m1 = 0.0: must be > 0 — sprung body mass m1 [kg]"]
+    with pytest.raises(CaseError) as err:
+        case.with_values({"vehicle.b2": -1.0})
+    assert err.value.problems == ["vehicle.b2 = -1.0: must be ≥ 0 — rear suspension damping b2 [N·s/m]"]
+
+
+def test_the_section_builds_the_declared_parameters() -> None:
+    case = load_case("paper")
+    section = case.model.vehicle
+    assert isinstance(section, Tatra815Section)
+    built = section.build()
+    values = case.resolved["vehicle"]
+    assert built.dofs[0].inertia == values["m1"]  # r1: the body, mass m1
+    assert {d.name for d in built.dofs} == set(Tatra815Section.dof_names)
+
+
+def test_generated_sections_pickle_and_are_known_by_name() -> None:
+    # A process pool ships cases (calibration, convergence) by pickle: the generated classes must be
+    # found again by module and name.
+    case = load_case("paper")
+    again = pickle.loads(pickle.dumps(case.model))
+    assert again == case.model
+    assert VEHICLE_MODELS["tatra815"] is Tatra815Section
+    assert Tatra815Section.__module__ == "pavedyn.io.schema"
+
+
+def test_quarter_car_from_its_declarations() -> None:
+    data = {
+        "vehicle": {"model": "quarter_car", "ms": 4000.0, "mu_s": 400.0, "ks": 2e5, "cs": 1e4, "kt": 1.6e6},
+        "slab": {"preset": "paper"},
+        "foundation": {"preset": "paper"},
+        "study": {"preset": "rest"},
+    }
+    with pytest.raises(CaseError) as err:
+        case_from_dict(data)
+    assert err.value.problems == ["vehicle.ct: missing key (tyre damping [N·s/m])"]
+    case = case_from_dict({**data, "vehicle": {**data["vehicle"], "ct": 0.0}})
+    assert case.model.vehicle.build().dofs[1].inertia == 400.0
