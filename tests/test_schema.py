@@ -9,7 +9,16 @@ import pickle
 import pytest
 
 from pavedyn.io.case import CaseError, case_from_dict, load_case
-from pavedyn.io.schema import VEHICLE_MODELS, QuarterCarSection, Tatra815Section
+from pavedyn.io.schema import (
+    FOUNDATION_PARAMS,
+    SLAB_PARAMS,
+    VEHICLE_MODELS,
+    FoundationSection,
+    QuarterCarSection,
+    SlabSection,
+    Tatra815Section,
+    plausible_ranges,
+)
 from pavedyn.parameters import Param, declared
 from pavedyn.vehicles import QuarterCarParams, Tatra815Params
 
@@ -38,6 +47,7 @@ def test_every_declared_parameter_is_a_key_with_its_declaration(section: type, p
                 p.unit,
                 source,
             )
+            assert plausible_ranges()[f"vehicle.{name}"] == plausible  # what the docs table shows
     # The section has the declared keys and nothing else but the model (and the friction law).
     extra = {"model", "friction_law"} if params is Tatra815Params else {"model"}
     assert set(fields) == set(declared(params)) | extra
@@ -91,3 +101,26 @@ def test_quarter_car_from_its_declarations() -> None:
     assert err.value.problems == ["vehicle.ct: missing key (tyre damping [N·s/m])"]
     case = case_from_dict({**data, "vehicle": {**data["vehicle"], "ct": 0.0}})
     assert case.model.vehicle.build().dofs[1].inertia == 400.0
+
+
+@pytest.mark.parametrize(
+    ("section", "params"),
+    [(SlabSection, SLAB_PARAMS), (FoundationSection, FOUNDATION_PARAMS)],
+    ids=["slab", "foundation"],
+)
+def test_slab_and_foundation_keys_come_from_their_declarations(
+    section: type, params: dict[str, Param]
+) -> None:
+    for name, p in params.items():
+        f = section.model_fields[name]
+        assert f.description == p.description
+        kinds = {type(m).__name__: m for m in f.metadata}
+        assert (kinds["Lt"].lt if "Lt" in kinds else None) == p.lt, name
+        assert (kinds["Gt"].gt if "Gt" in kinds else None) == p.gt, name
+        assert ("Plausible" in kinds) == (p.plausible is not None), name
+
+
+def test_a_remark_after_the_unit_stays_in_the_message() -> None:
+    with pytest.raises(CaseError) as err:
+        load_case("paper").with_values({"slab.nu": 0.5})
+    assert err.value.problems == ["slab.nu = 0.5: must be < 0.5 — Poisson's ratio ν [-], −1 < ν < 0.5"]

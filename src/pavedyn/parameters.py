@@ -30,8 +30,8 @@ class Plausible:
 @dataclass(frozen=True)
 class Param:
     """One parameter: what it is (``doc``, with the paper's symbol), its ``unit`` (SI), the bounds a
-    value must keep (``gt``/``ge``/``lt``; always finite) and, optionally, its plausible range
-    (``plausible = (low, high, source)``, in ``unit``)."""
+    value must keep (``gt``/``ge``/``lt``; always finite), optionally its plausible range
+    (``plausible = (low, high, source)``, in ``unit``) and a remark after the unit (``after``)."""
 
     doc: str
     unit: str
@@ -39,11 +39,12 @@ class Param:
     ge: float | None = None
     lt: float | None = None
     plausible: tuple[float, float, str] | None = None
+    after: str = ""
 
     @property
     def description(self) -> str:
-        """The description the schema, its error messages and the docs show: ``doc [unit]``."""
-        return f"{self.doc} [{self.unit}]"
+        """The description the schema, its error messages and the docs show: ``doc [unit]after``."""
+        return f"{self.doc} [{self.unit}]{self.after}"
 
     @property
     def plausible_range(self) -> Plausible | None:
@@ -61,9 +62,10 @@ def param(
     ge: float | None = None,
     lt: float | None = None,
     plausible: tuple[float, float, str] | None = None,
+    after: str = "",
 ) -> Any:
     """A dataclass field (required, as before) that carries its :class:`Param` declaration."""
-    return dataclasses.field(metadata={"param": Param(doc, unit, gt, ge, lt, plausible)})
+    return dataclasses.field(metadata={"param": Param(doc, unit, gt, ge, lt, plausible, after)})
 
 
 def declared(cls: type) -> dict[str, Param]:

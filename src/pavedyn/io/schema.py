@@ -183,88 +183,126 @@ else:
 # [slab], [foundation]
 
 
-class SlabSection(_Section):
-    """``[slab]``: Kirchhoff plate, simply supported sine basis of ``modes = [M, N]`` terms
-    (docs/model.md#slab)."""
-
-    lx: Annotated[
-        float,
-        _pos("slab length along the road lx [m]"),
-        Plausible(1.0, 30.0, "m", "slabs of jointed pavements are 3.5–6 m long (the paper: 6 m)"),
-    ]
-    ly: Annotated[
-        float,
-        _pos("slab width ly [m]"),
-        Plausible(1.0, 20.0, "m", "a slab is one or two lanes wide, 3–4.5 m each (the paper: 3.75 m)"),
-    ]
-    h: Annotated[
-        float,
-        _pos("slab thickness h [m]"),
-        Plausible(0.05, 1.0, "m", "concrete pavement slabs are 0.15–0.40 m thick (the paper: 0.24 m)"),
-    ]
-    E: Annotated[
-        float,
-        _pos("Young's modulus of the concrete E [Pa]"),
-        Plausible(5e9, 1e11, "Pa", "EN 1992-1-1, Table 3.1: Ecm = 27–44 GPa (the paper: 37.5 GPa)"),
-    ]
-    nu: Annotated[
-        float,
-        Field(gt=-1.0, lt=0.5, allow_inf_nan=False, description="Poisson's ratio ν [-], −1 < ν < 0.5"),
-    ]
-    rho: Annotated[
-        float,
-        _pos("density of the concrete ρ [kg/m³]"),
-        Plausible(
+SLAB_PARAMS = {
+    "lx": Param(
+        "slab length along the road lx",
+        "m",
+        gt=0.0,
+        plausible=(1.0, 30.0, "slabs of jointed pavements are 3.5–6 m long (the paper: 6 m)"),
+    ),
+    "ly": Param(
+        "slab width ly",
+        "m",
+        gt=0.0,
+        plausible=(1.0, 20.0, "a slab is one or two lanes wide, 3–4.5 m each (the paper: 3.75 m)"),
+    ),
+    "h": Param(
+        "slab thickness h",
+        "m",
+        gt=0.0,
+        plausible=(0.05, 1.0, "concrete pavement slabs are 0.15–0.40 m thick (the paper: 0.24 m)"),
+    ),
+    "E": Param(
+        "Young's modulus of the concrete E",
+        "Pa",
+        gt=0.0,
+        plausible=(5e9, 1e11, "EN 1992-1-1, Table 3.1: Ecm = 27–44 GPa (the paper: 37.5 GPa)"),
+    ),
+    "nu": Param("Poisson's ratio ν", "-", gt=-1.0, lt=0.5, after=", −1 < ν < 0.5"),
+    "rho": Param(
+        "density of the concrete ρ",
+        "kg/m³",
+        gt=0.0,
+        plausible=(
             1000.0,
             3500.0,
-            "kg/m³",
             "EN 1991-1-1, Table A.1: normal-weight concrete 2400 kg/m³ (the paper: 2500)",
         ),
-    ]
-    omega_b: Annotated[float, _nonneg("circular frequency of damping ω_b [rad/s]")]
-    modes: Annotated[
+    ),
+    "omega_b": Param("circular frequency of damping ω_b", "rad/s", ge=0.0),
+}
+"""The slab's physical parameters (those of :class:`pavedyn.slab.Plate`), declared once."""
+
+FOUNDATION_PARAMS = {
+    "K": Param(
+        "Winkler modulus of the foundation K",
+        "N/m³",
+        gt=0.0,
+        plausible=(
+            5e6,
+            1e9,
+            "moduli of subgrade reaction are 13–400 MN/m³ (50–1500 pci; the paper: 171.8 MN/m³)",
+        ),
+    ),
+}
+"""The foundation's parameters (those of :class:`pavedyn.slab.Foundation`), declared once."""
+
+
+class _Declared(_Section):
+    """A section generated from declarations (:func:`pydantic.create_model`)."""
+
+    if TYPE_CHECKING:  # its keys exist only at run time, as the declarations make them
+
+        def __getattr__(self, name: str) -> Any: ...
+
+
+_SLAB_KEYS: dict[str, Any] = {
+    **{name: _field(p) for name, p in SLAB_PARAMS.items()},
+    "modes": Annotated[
         list[Annotated[int, Field(ge=1)]],
         Field(
             min_length=2,
             max_length=2,
             description="size of the modal basis [M, N]: M functions along x and N along y, each ≥ 1",
         ),
-    ]
-    edges: Literal["simply_supported", "free"] = Field(
-        default="simply_supported",
-        description='"simply_supported": the paper\'s sine basis; "free": the isolated slab\'s free '
-        "edges (Rayleigh–Ritz basis with its rigid heave, pitch and roll)",
-    )
-    contact: Literal["point", "patch"] = Field(
-        default="point",
-        description='how a wheel meets the slab: "point" (the paper\'s point contact) or "patch" (its '
-        "load spread over the tyre contact rectangle, [output] contact_patch or the square of area "
-        "G/tyre_pressure of the heaviest static wheel load G: the load rolls onto a free edge over "
-        "the patch length instead of appearing at once)",
-    )
-    y_track: Annotated[
+    ],
+    "edges": (
+        Literal["simply_supported", "free"],
+        Field(
+            default="simply_supported",
+            description='"simply_supported": the paper\'s sine basis; "free": the isolated slab\'s free '
+            "edges (Rayleigh–Ritz basis with its rigid heave, pitch and roll)",
+        ),
+    ),
+    "contact": (
+        Literal["point", "patch"],
+        Field(
+            default="point",
+            description='how a wheel meets the slab: "point" (the paper\'s point contact) or "patch" (its '
+            "load spread over the tyre contact rectangle, [output] contact_patch or the square of area "
+            "G/tyre_pressure of the heaviest static wheel load G: the load rolls onto a free edge over "
+            "the patch length instead of appearing at once)",
+        ),
+    ),
+    "y_track": Annotated[
         float
         | Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=1, max_length=4)],
         Field(
             description="wheel path y_track [m], 0 < y_track < ly; or a list of paths [y1, y2] between "
             "which each axle's load is split equally (e.g. the wheel near the edge and the other)"
         ),
-    ]
+    ],
+}
 
-
-class FoundationSection(_Section):
-    """``[foundation]``: Winkler foundation."""
-
-    K: Annotated[
-        float,
-        _pos("Winkler modulus of the foundation K [N/m³]"),
-        Plausible(
-            5e6,
-            1e9,
-            "N/m³",
-            "moduli of subgrade reaction are 13–400 MN/m³ (50–1500 pci; the paper: 171.8 MN/m³)",
-        ),
-    ]
+if TYPE_CHECKING:
+    SlabSection = _Declared
+    FoundationSection = _Declared
+else:
+    SlabSection = create_model(
+        "SlabSection",
+        __base__=_Declared,
+        __module__=__name__,
+        __doc__="""``[slab]``: Kirchhoff plate, simply supported sine basis of ``modes = [M, N]`` terms
+    (docs/model.md#slab).""",
+        **_SLAB_KEYS,
+    )
+    FoundationSection = create_model(
+        "FoundationSection",
+        __base__=_Declared,
+        __module__=__name__,
+        __doc__="``[foundation]``: Winkler foundation.",
+        **{name: _field(p) for name, p in FOUNDATION_PARAMS.items()},
+    )
 
 
 # ---------------------------------------------------------------------------------------------------
