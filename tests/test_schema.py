@@ -12,10 +12,14 @@ from pavedyn.io.case import CaseError, case_from_dict, load_case
 from pavedyn.io.schema import (
     FOUNDATION_PARAMS,
     SLAB_PARAMS,
+    SPEED_RANGE_PARAMS,
+    STUDY_PARAMS,
     VEHICLE_MODELS,
     FoundationSection,
     QuarterCarSection,
     SlabSection,
+    SpeedRange,
+    StudySection,
     Tatra815Section,
     plausible_ranges,
 )
@@ -105,10 +109,15 @@ def test_quarter_car_from_its_declarations() -> None:
 
 @pytest.mark.parametrize(
     ("section", "params"),
-    [(SlabSection, SLAB_PARAMS), (FoundationSection, FOUNDATION_PARAMS)],
-    ids=["slab", "foundation"],
+    [
+        (SlabSection, SLAB_PARAMS),
+        (FoundationSection, FOUNDATION_PARAMS),
+        (StudySection, STUDY_PARAMS),
+        (SpeedRange, SPEED_RANGE_PARAMS),
+    ],
+    ids=["slab", "foundation", "study", "speeds_kmh"],
 )
-def test_slab_and_foundation_keys_come_from_their_declarations(
+def test_slab_foundation_and_study_keys_come_from_their_declarations(
     section: type, params: dict[str, Param]
 ) -> None:
     for name, p in params.items():

@@ -309,15 +309,29 @@ else:
 # [study]
 
 
-_PLAUSIBLE_SPEED = Plausible(1.0, 250.0, "km/h", "road vehicles: the paper's study is 5–130 km/h")
+_SPEED = (1.0, 250.0, "road vehicles: the paper's study is 5–130 km/h")
+SPEED_RANGE_PARAMS = {
+    "start": Param("first speed", "km/h", gt=0.0, plausible=_SPEED),
+    "stop": Param("last speed", "km/h", gt=0.0, after=", ≥ start", plausible=_SPEED),
+    "step": Param("speed step", "km/h", gt=0.0),
+}
+"""The keys of ``speeds_kmh = {start, stop, step}``, declared once."""
+STUDY_PARAMS = {
+    "dt": Param("time step", "s", gt=0.0, after=": the RK4 step, or the observation grid of scipy"),
+    "output_dt": Param("interval of the stored time histories", "s", gt=0.0),
+}
+"""The numeric keys of ``[study]``, declared once."""
 
-
-class SpeedRange(_Section):
-    """``speeds_kmh = {start, stop, step}``: from start to stop inclusive [km/h]."""
-
-    start: Annotated[float, _pos("first speed [km/h]"), _PLAUSIBLE_SPEED]
-    stop: Annotated[float, _pos("last speed [km/h], ≥ start"), _PLAUSIBLE_SPEED]
-    step: Annotated[float, _pos("speed step [km/h]")]
+if TYPE_CHECKING:
+    SpeedRange = _Declared
+else:
+    SpeedRange = create_model(
+        "SpeedRange",
+        __base__=_Declared,
+        __module__=__name__,
+        __doc__="``speeds_kmh = {start, stop, step}``: from start to stop inclusive [km/h].",
+        **{name: _field(p) for name, p in SPEED_RANGE_PARAMS.items()},
+    )
 
 
 def _speeds_tag(v: Any) -> str | None:
@@ -353,29 +367,50 @@ class VariantSection(_Section):
     ] = None
 
 
-class StudySection(_Section):
-    """``[study]``: what to run."""
-
-    speeds_kmh: Annotated[
-        SpeedsKmh, Field(description="speeds [km/h]: a list or {start, stop, step}"), _PLAUSIBLE_SPEED
-    ]
-    dt: Annotated[float, _pos("time step [s]: the RK4 step, or the observation grid of scipy")]
-    integrator: Literal["rk4", "scipy", "modal"] = Field(
-        default="rk4",
-        description='"rk4" (fixed step, the paper\'s), "scipy" (adaptive solve_ivp) or "modal" '
-        "(exact modal propagation: a step not limited by the highest slab mode, for many modes)",
-    )
-    output_dt: Annotated[float, _pos("interval of the stored time histories [s]")] = 1e-3
-    variants: Annotated[
-        list[VariantSection] | None,
-        Field(description="initial states of the vehicle; omitted: one variant 'rest'"),
-    ] = None
-
+class _Study(_Declared):
     def speeds(self) -> tuple[float, ...]:
+        """The study's speeds [km/h], a range expanded (:func:`pavedyn.study.speeds_range`)."""
         s = self.speeds_kmh
         if isinstance(s, SpeedRange):
             return speeds_range(s.start, s.stop, s.step)
         return tuple(float(v) for v in s)
+
+
+_STUDY_KEYS: dict[str, Any] = {
+    "speeds_kmh": Annotated[
+        SpeedsKmh,
+        Field(description="speeds [km/h]: a list or {start, stop, step}"),
+        SPEED_RANGE_PARAMS["start"].plausible_range,
+    ],
+    "dt": _field(STUDY_PARAMS["dt"]),
+    "integrator": (
+        Literal["rk4", "scipy", "modal"],
+        Field(
+            default="rk4",
+            description='"rk4" (fixed step, the paper\'s), "scipy" (adaptive solve_ivp) or "modal" '
+            "(exact modal propagation: a step not limited by the highest slab mode, for many modes)",
+        ),
+    ),
+    "output_dt": (_field(STUDY_PARAMS["output_dt"]), 1e-3),
+    "variants": (
+        Annotated[
+            list[VariantSection] | None,
+            Field(description="initial states of the vehicle; omitted: one variant 'rest'"),
+        ],
+        None,
+    ),
+}
+
+if TYPE_CHECKING:
+    StudySection = _Study
+else:
+    StudySection = create_model(
+        "StudySection",
+        __base__=_Study,
+        __module__=__name__,
+        __doc__="``[study]``: what to run.",
+        **_STUDY_KEYS,
+    )
 
 
 # ---------------------------------------------------------------------------------------------------
