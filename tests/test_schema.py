@@ -133,3 +133,28 @@ def test_a_remark_after_the_unit_stays_in_the_message() -> None:
     with pytest.raises(CaseError) as err:
         load_case("paper").with_values({"slab.nu": 0.5})
     assert err.value.problems == ["slab.nu = 0.5: must be < 0.5 — Poisson's ratio ν [-], −1 < ν < 0.5"]
+
+
+def test_presets_values_show_each_declared_unit_and_status() -> None:
+    from click.testing import CliRunner
+
+    from pavedyn.cli import main
+    from pavedyn.io.presets import presets
+    from pavedyn.io.schema import declarations
+    from pavedyn.io.starter import toml_value
+
+    r = CliRunner().invoke(main, ["presets", "--values"])
+    assert r.exit_code == 0, r.output
+    lines = {line.strip() for line in r.stdout.splitlines()}
+    checked = 0
+    for (section, _), p in presets().items():
+        for key, p_decl in declarations(section, p.values).items():
+            if key not in p.values:
+                continue
+            unit = f" {p_decl.unit}" if p_decl.unit != "-" else ""
+            status = p.status.get(key)
+            notes = "; ".join(n for n in (status, p_decl.doc) if n)
+            assert f"{key} = {toml_value(p.values[key])}{unit}  ({notes})" in lines, (section, key)
+            checked += 1
+    assert checked > 40  # every preset's declared keys, not an empty loop
+    assert "m1 = 11475.0 kg  (paper; sprung body mass m1)" in lines

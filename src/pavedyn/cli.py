@@ -361,7 +361,8 @@ def init(file: Path, preset_names: tuple[str, ...], overwrite: bool) -> None:
 
 
 @main.command()
-def presets() -> None:
+@click.option("--values", "show_values", is_flag=True, help="Also list every value, its unit and status.")
+def presets(show_values: bool) -> None:
     """List the bundled presets with their sources."""
     import tomllib
     from importlib import resources
@@ -382,7 +383,22 @@ def presets() -> None:
             counts[s] = counts.get(s, 0) + 1
         if counts:
             click.echo("    values: " + ", ".join(f"{n} {s}" for s, n in sorted(counts.items())))
+        if show_values:
+            _echo_preset_values(section, p.values, p.status)
     click.echo("bundled cases: " + ", ".join(sorted(bundled_cases())))
+
+
+def _echo_preset_values(section: str, values: dict[str, Any], status: dict[str, str]) -> None:
+    """Each value of a preset with the unit and meaning its key declares (pavedyn.io.schema)."""
+    from pavedyn.io.schema import declarations
+    from pavedyn.io.starter import toml_value
+
+    declared = declarations(section, values)
+    for key, v in values.items():
+        p = declared.get(key)
+        text = f"{key} = {toml_value(v)}" + (f" {p.unit}" if p is not None and p.unit != "-" else "")
+        notes = [n for n in (status.get(key, ""), p.doc if p is not None else "") if n]
+        click.echo(f"      {text}" + (f"  ({'; '.join(notes)})" if notes else ""))
 
 
 def _parse_modes(value: str) -> tuple[tuple[int, int], ...]:

@@ -555,3 +555,16 @@ def _container_class(loc: list[str], data: dict[str, Any]) -> type[_Section] | N
         if loc[1] == "variants":
             return VariantSection
     return section if len(loc) == 2 else None
+
+
+_VEHICLE_PARAMS: dict[str, type] = {"tatra815": Tatra815Params, "quarter_car": QuarterCarParams}
+
+
+def declarations(section: str, values: dict[str, Any]) -> dict[str, Param]:
+    """The declared parameters of ``[section]`` (for ``[vehicle]``, those of ``values["model"]``):
+    what ``pavedyn presets --values`` shows each value's unit and meaning from."""
+    if section == "vehicle":
+        params = _VEHICLE_PARAMS.get(str(values.get("model")))
+        return declared(params) if params is not None else {}
+    tables = {"slab": SLAB_PARAMS, "foundation": FOUNDATION_PARAMS, "study": STUDY_PARAMS}
+    return tables.get(section, {})
