@@ -1,7 +1,12 @@
 """The schema of a case file: its sections and keys, with their units, bounds, descriptions and
-plausible ranges (docs/case-files.md, ``pavedyn init`` and the error messages all read these).
+plausible ranges.
 
-Validation and the reporting of problems are in :mod:`pavedyn.io.case`; this module only declares.
+Each physical parameter is declared once (:class:`pavedyn.parameters.Param`): a vehicle's on its
+parameter class (:mod:`pavedyn.vehicles.library`), the slab's, the foundation's and the study's here;
+the section models are generated from the declarations (:func:`pydantic.create_model`). Validation's
+error messages, docs/case-files.md's tables (tests/test_case_docs.py), ``pavedyn init`` and
+``pavedyn presets --values`` read them from here. Reading a case and reporting its problems is
+:mod:`pavedyn.io.case`'s; this module only declares.
 """
 
 from __future__ import annotations
@@ -30,18 +35,6 @@ MAX_SPEEDS = 10_000
 """Most speeds a study may have (a guard against a range with a step far too small)."""
 MAX_MODES = 10_000
 """Most slab modes M·N (a guard: far more than any fixed step could resolve)."""
-
-
-def _pos(description: str) -> Any:
-    return Field(gt=0.0, allow_inf_nan=False, description=description)
-
-
-def _nonneg(description: str) -> Any:
-    return Field(ge=0.0, allow_inf_nan=False, description=description)
-
-
-def _finite(description: str) -> Any:
-    return Field(allow_inf_nan=False, description=description)
 
 
 def _field(p: Param) -> Any:
