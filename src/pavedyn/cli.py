@@ -320,19 +320,15 @@ def _print_summary(summary: Any, comparison: Any, csv_path: Path, max_rows: int 
 @click.argument("case")
 def validate(case: str) -> None:
     """Check CASE without running it: every problem is reported, exit code 2 if any."""
-    from pavedyn.integrators import check_modal_step, check_rk4_step
     from pavedyn.io.case import load_case
     from pavedyn.text import plural
 
     loaded = load_case(case)
     for note in loaded.notes():
         click.echo(f"note: {note}", err=True)
-    spec = loaded.study()
+    spec, limit = loaded.study(), loaded.built.step_limit
     msg = f"{case}: valid ({plural(len(spec.variants), 'variant')} × {plural(len(spec.speeds_kmh), 'speed')}"
-    if spec.integrator in ("rk4", "modal"):
-        # passed in load_case: this gives the limit
-        check = check_rk4_step if spec.integrator == "rk4" else check_modal_step
-        limit = check(loaded.system(), spec.dt)
+    if limit is not None:  # checked in load_case
         msg += f"; {spec.integrator} step {spec.dt:g} s, stability limit {limit:.3g} s"
     click.echo(msg + ")")
     click.echo(f"{loaded.name}: {loaded.size()}")
@@ -365,7 +361,8 @@ def init(file: Path, preset_names: tuple[str, ...], overwrite: bool) -> None:
 
 
 @main.command()
-def presets() -> None:
+@click.option("--values", "show_values", is_flag=True, help="Also list every value, its unit and status.")
+def presets(show_values: bool) -> None:
     """List the bundled presets with their sources."""
     import tomllib
     from importlib import resources
@@ -386,7 +383,22 @@ def presets() -> None:
             counts[s] = counts.get(s, 0) + 1
         if counts:
             click.echo("    values: " + ", ".join(f"{n} {s}" for s, n in sorted(counts.items())))
+        if show_values:
+            _echo_preset_values(section, p.values, p.status)
     click.echo("bundled cases: " + ", ".join(sorted(bundled_cases())))
+
+
+def _echo_preset_values(section: str, values: dict[str, Any], status: dict[str, str]) -> None:
+    """Each value of a preset with the unit and meaning its key declares (pavedyn.io.schema)."""
+    from pavedyn.io.schema import declarations
+    from pavedyn.io.starter import toml_value
+
+    declared = declarations(section, values)
+    for key, v in values.items():
+        p = declared.get(key)
+        text = f"{key} = {toml_value(v)}" + (f" {p.unit}" if p is not None and p.unit != "-" else "")
+        notes = [n for n in (status.get(key, ""), p.doc if p is not None else "") if n]
+        click.echo(f"      {text}" + (f"  ({'; '.join(notes)})" if notes else ""))
 
 
 def _parse_modes(value: str) -> tuple[tuple[int, int], ...]:
