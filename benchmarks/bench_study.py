@@ -39,7 +39,7 @@ def study_generic(system) -> np.ndarray:
 
 
 def study_plain(system) -> np.ndarray:
-    veh = kernels.pack_vehicle(system.vehicle_arrays)
+    veh = system.vehicle_arrays
     Xmid, Ymid = system.mid_factors
     out = []
     for r0 in paper_case.VARIANTS.values():

@@ -79,7 +79,7 @@ def rk4_observed_at(
         np.ascontiguousarray(sched.on_slab),
         sched.steps(dt),
         float(speed),
-        kernels.pack_vehicle(system.vehicle_arrays),
+        system.vehicle_arrays,
         system.slab_arrays,
         np.ascontiguousarray(x_weights, dtype=float),
         np.ascontiguousarray(y_weights, dtype=float),

@@ -30,7 +30,7 @@ def test_fast_kernel_equals_plain_loop(M: int, N: int) -> None:
     sched = system.schedule(v)
     t, w, P, r = kernels.passage_rk4_plain(
         system.initial_state(R0), sched.breaks, np.ascontiguousarray(sched.on_slab), sched.steps(1e-4),
-        v, kernels.pack_vehicle(system.vehicle_arrays), system.slab_arrays, *system.mid_factors, False,
+        v, system.vehicle_arrays, system.slab_arrays, *system.mid_factors, False,
     )  # fmt: skip
     # Same grid and equations; the fast kernel rotates the x-factors instead of evaluating sin/cos
     # (re-synchronised every 256 steps): differences are round-off, ≤ 1e-12 of each quantity's scale.

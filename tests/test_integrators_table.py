@@ -75,7 +75,7 @@ def test_table_in_the_plain_rhs_path() -> None:
         sched = s.schedule(v)
         args = (
             s.initial_state(R0), sched.breaks, np.ascontiguousarray(sched.on_slab), sched.steps(2e-4), v,
-            kernels.pack_vehicle(s.vehicle_arrays), s.slab_arrays, *s.mid_factors, False,
+            s.vehicle_arrays, s.slab_arrays, *s.mid_factors, False,
         )  # fmt: skip
         out.append(kernels.passage_rk4_plain(*args))
     _close(out[1][1], out[0][1], 1e-6)

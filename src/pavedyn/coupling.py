@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -19,6 +19,9 @@ from pavedyn.slab.basis import SineBasis
 from pavedyn.slab.protocol import ModalBasis
 from pavedyn.text import plural
 from pavedyn.vehicles.model import AssembledVehicle
+
+if TYPE_CHECKING:
+    from pavedyn.integrators.arrays import SlabArrays, VehicleArrays
 
 
 @dataclass(frozen=True)
@@ -150,69 +153,18 @@ class CoupledSystem:
         return 0.5 * p.lx, 0.5 * p.ly
 
     @cached_property
-    def vehicle_arrays(self) -> tuple[Any, ...]:
-        v = self.vehicle
-        minv = np.where(v.mass > 0.0, 1.0 / np.where(v.mass > 0.0, v.mass, 1.0), 0.0)
-        fdc = np.where(v.friction_velocity > 0.0, v.friction_velocity, 1.0)
-        return (
-            np.ascontiguousarray(minv),
-            np.ascontiguousarray(v.B.reshape(v.B.shape[0], v.n_dof)),
-            v.k.copy(),
-            v.b.copy(),
-            v.friction.copy(),
-            fdc,
-            v.member_axle.copy(),
-            v.tyre_of_axle.copy(),
-            v.G.copy(),
-            v.offsets.copy(),
-        )
+    def vehicle_arrays(self) -> VehicleArrays:
+        """The packed vehicle the kernels take (:func:`pavedyn.integrators.arrays.vehicle_arrays`)."""
+        from pavedyn.integrators import arrays  # numba-free; the integrators import this module
+
+        return arrays.vehicle_arrays(self)
 
     @cached_property
-    def slab_arrays(self) -> tuple[Any, ...]:
-        b = self.basis
-        n_axles = self.vehicle.offsets.size
-        if self.contact_patch is not None:
-            from pavedyn.integrators.kernels import tabulated_slab_arrays  # integrators import this module
+    def slab_arrays(self) -> SlabArrays:
+        """The slab arrays the kernels take (:func:`pavedyn.integrators.arrays.slab_arrays`)."""
+        from pavedyn.integrators import arrays  # numba-free; the integrators import this module
 
-            xi = np.linspace(0.0, self.path_length, PATH_TABLE_POINTS)
-            tables = [patch_path_table(b, y, xi, self.contact_patch) for y in self.paths]
-            return tabulated_slab_arrays(
-                np.mean([t[0] for t in tables], axis=0),
-                np.mean([t[1] for t in tables], axis=0),
-                np.ravel(b.omega2),
-                np.ravel(b.modal_mass),
-                b.plate.omega_b,
-                n_axles,
-                lx=self.path_length,
-            )
-        if isinstance(b, SineBasis):
-            y_path = b.y_factors(np.asarray(self.paths)).mean(axis=1)
-            Yc = np.repeat(y_path[None, :], n_axles, axis=0)
-            return (
-                b.kx.copy(),
-                np.ascontiguousarray(Yc),
-                np.ascontiguousarray(b.omega2),
-                np.ascontiguousarray(1.0 / b.modal_mass),
-                np.full((b.M, b.N), 2.0 * b.plate.omega_b),
-                np.zeros((0, 0)),
-                np.zeros((0, 0)),
-            )
-        from pavedyn.integrators.kernels import tabulated_slab_arrays  # integrators import this module
-
-        lx = b.plate.lx
-        x_grid = np.linspace(0.0, lx, PATH_TABLE_POINTS)
-        tables = [b.path_table(y, x_grid) for y in self.paths]
-        phi = np.mean([t[0] for t in tables], axis=0)
-        dphi = np.mean([t[1] for t in tables], axis=0)
-        return tabulated_slab_arrays(
-            phi,
-            dphi,
-            np.ravel(b.omega2),
-            np.ravel(b.modal_mass),
-            b.plate.omega_b,
-            n_axles,
-            lx=lx,
-        )
+        return arrays.slab_arrays(self)
 
     @cached_property
     def mid_factors(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -27,11 +27,12 @@ def path_factors(system: CoupledSystem, x: NDArray[np.float64]) -> NDArray[np.fl
     """The x-factors of the kernels at path coordinates ``x`` [m] (any shape; the axle positions, or
     with a contact patch ξ = x + a/2), shape (*x.shape, M): sin(k_m·x) for the sine basis, else the
     mode-shape table interpolated by cubic Hermite polynomials, as the kernels do. Zero off the slab."""
-    kx, _, _, _, _, phi, dphi = system.slab_arrays
+    slab = system.slab_arrays
+    phi, dphi = slab.phi_tab, slab.dphi_tab
     lx = system.path_length
     on = (x >= 0.0) & (x <= lx)
-    if phi.size == 0:
-        return np.sin(x[..., None] * kx) * on[..., None]
+    if not slab.tabulated:
+        return np.sin(x[..., None] * slab.kx) * on[..., None]
     nx = phi.shape[1]
     h = lx / (nx - 1)
     s = np.clip(x / h, 0.0, nx - 1 - 1e-12)
@@ -49,19 +50,19 @@ def static_modal_response(
     """Static modal coordinates q_mn = Σ_j P_j·X_m(ξ_j)·Yc_jn/(m·ω²)_mn of the axle loads P [N] (n_t,
     n_axles) as the dynamics apply them at the axle positions x [m] (n_t, n_axles); shape
     (n_t, n_modes), row-major (M, N) as the integrators store q."""
-    _, Yc, omega2, inv_mass, *_ = system.slab_arrays
+    slab = system.slab_arrays
     X = path_factors(system, np.asarray(x, dtype=float) - system.x0)  # (n_t, na, M)
-    q = np.einsum("tj,tjm,jn,mn->tmn", np.asarray(P, dtype=float), X, Yc, inv_mass / omega2)
+    q = np.einsum("tj,tjm,jn,mn->tmn", np.asarray(P, dtype=float), X, slab.Yc, slab.inv_mass / slab.omega2)
     return q.reshape(q.shape[0], -1)
 
 
 def contact_compliance(system: CoupledSystem, x: NDArray[np.float64]) -> NDArray[np.float64]:
     """Static compliance C_jk [m/N] between the axles at positions ``x`` (shape (n_t, n_axles)) along
     their wheel paths, from the modal series Σ φ(x_j)·φ(x_k) / (m·ω²); shape (n_t, n_axles, n_axles)."""
-    _, Yc, omega2, inv_mass, *_ = system.slab_arrays
+    slab = system.slab_arrays
     X = path_factors(system, x)  # (n_t, na, M)
     # Σ_n Yc_jn·Yc_kn / (m·ω²)_mn for each m: (na, na, M)
-    Ymix = np.einsum("jn,kn,mn->jkm", Yc, Yc, inv_mass / omega2)
+    Ymix = np.einsum("jn,kn,mn->jkm", slab.Yc, slab.Yc, slab.inv_mass / slab.omega2)
     return np.einsum("tjm,tkm,jkm->tjk", X, X, Ymix)
 
 
@@ -83,11 +84,11 @@ def quasi_static_passage(system: CoupledSystem, speed: float, dt: float) -> RawP
     x = speed * t[:, None] - veh.offsets[None, :]
     C = contact_compliance(system, x) * on[:, :, None] * on[:, None, :]
     P, r = _equilibrium(system, C)
-    _, Yc, omega2, inv_mass, *_ = system.slab_arrays
+    slab = system.slab_arrays
     Xmid, Ymid = system.mid_factors
     # q_mn = Σ_j ε_j·P_j·X_m(x_j)·Yc_jn / (m·ω²)_mn, evaluated only at the middle of the slab.
     X = path_factors(system, x) * on[..., None]  # (n_t, na, M)
-    w_mid = np.einsum("tj,tjm,jn,mn,m,n->t", P, X, Yc, inv_mass / omega2, Xmid, Ymid)
+    w_mid = np.einsum("tj,tjm,jn,mn,m,n->t", P, X, slab.Yc, slab.inv_mass / slab.omega2, Xmid, Ymid)
     return RawPassage(t, w_mid, P, r, segment, sched)
 
 

@@ -12,7 +12,13 @@ from typing import TYPE_CHECKING
 from pavedyn._lazy import lazy_names
 
 if TYPE_CHECKING:
-    from pavedyn.integrators.kernels import tabulated_slab_arrays
+    from pavedyn.integrators.arrays import (
+        SlabArrays,
+        VehicleArrays,
+        slab_arrays,
+        tabulated_slab_arrays,
+        vehicle_arrays,
+    )
     from pavedyn.integrators.passage import (
         PassageStats,
         RawPassage,
@@ -23,7 +29,11 @@ if TYPE_CHECKING:
     from pavedyn.integrators.stability import check_modal_step, check_rk4_step, rk4_step_limit
 
 _MODULE_OF = {
-    "tabulated_slab_arrays": "kernels",
+    "SlabArrays": "arrays",
+    "VehicleArrays": "arrays",
+    "slab_arrays": "arrays",
+    "tabulated_slab_arrays": "arrays",
+    "vehicle_arrays": "arrays",
     "PassageStats": "passage",
     "RawPassage": "passage",
     "integrate_ivp": "passage",
@@ -37,13 +47,17 @@ _MODULE_OF = {
 __all__ = [
     "PassageStats",
     "RawPassage",
+    "SlabArrays",
+    "VehicleArrays",
     "check_modal_step",
     "check_rk4_step",
     "integrate_ivp",
     "integrate_modal",
     "integrate_rk4",
     "rk4_step_limit",
+    "slab_arrays",
     "tabulated_slab_arrays",
+    "vehicle_arrays",
 ]
 
 

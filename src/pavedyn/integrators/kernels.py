@@ -17,30 +17,33 @@ integrator (:mod:`pavedyn.integrators.modal`) propagates the slab modes exactly 
 :func:`road_under_axles`, :func:`member_forces` and :func:`vehicle_rates` for the rest.
 
 State layout: ``y = [r (n), ṙ (n), q (M·N), q̇ (M·N)]`` with ``q`` stored row-major as (M, N).
-Vehicle arrays (``veh``): mass⁻¹, B, k, b, friction, ḋc, member_axle, tyre_of_axle, G, offsets.
-Slab arrays (``slab``), a 7-tuple ``(kx, Yc, omega2, inv_mass, damp, phi_tab, dphi_tab)``:
-
-- sine basis: kx (M,) the x wave numbers, harmonics kx[m] = (m+1)·kx[0] [1/m]; Yc (n_axles, N) =
-  Y_n(y_track of each axle); ω² (M, N) [1/s²]; 1/modal mass (M, N) [1/kg]; 2·ω_b (M, N) [1/s];
-  phi_tab and dphi_tab empty, shape (0, 0).
-- tabulated (general) basis of M = n_modes shapes φ_k(x, y) along the wheel path, N = 1:
-  kx = full(M, lx) (the slab length [m], which the table's grid spans; no wave numbers), Yc = ones
-  (n_axles, 1), ω², 1/modal mass, 2·ω_b of shape (M, 1); phi_tab[k, i] = φ_k(x_i, y_path) [-],
-  dphi_tab[k, i] = ∂φ_k/∂x(x_i, y_path) [1/m] on x_i = i·lx/(nx − 1), i = 0..nx−1, nx ≥ 2 (see
-  :func:`tabulated_slab_arrays`). The x-factors are interpolated (cubic Hermite), never rotated.
+The kernels take the vehicle as :class:`pavedyn.integrators.arrays.VehicleArrays` (``veh``; the
+pieces of the time step its flat ``fv``, ``iv``, read through the header ``iv[I_*]``) and the slab
+as :class:`pavedyn.integrators.arrays.SlabArrays` (``slab``, either basis), both built by
+:mod:`pavedyn.integrators.arrays` only.
 """
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
-from numba.extending import overload
-from numpy.typing import ArrayLike, NDArray
 
+from pavedyn.integrators.arrays import (
+    I_B,
+    I_DAMP,
+    I_DC,
+    I_FRICTION,
+    I_G,
+    I_K,
+    I_MEMBER_AXLE,
+    I_MINV,
+    I_N,
+    I_NA,
+    I_NM,
+    I_OFFSETS,
+    I_TYRE_OF_AXLE,
+)
 from pavedyn.integrators.jit import jit as _jit
 from pavedyn.integrators.jit import jit_borrow
-from pavedyn.integrators.tables import slab_tables
 
 # Observation statistics accumulated in the kernels, per quantity (w_mid, then each axle load):
 # [max, min, ∫(f - f_ref) dt, ∫(f - f_ref)² dt] with trapezoid weights inside each segment.
@@ -165,77 +168,6 @@ def copy_x_factors(X, dX, sc, X_to, dX_to, sc_to):
             dX_to[j, m] = dX[j, m]
 
 
-def tabulated_slab_arrays(
-    phi: ArrayLike,
-    dphi: ArrayLike,
-    omega2: ArrayLike,
-    modal_mass: ArrayLike,
-    omega_b: float,
-    n_axles: int,
-    *,
-    lx: float,
-) -> tuple[NDArray[np.float64], ...]:
-    """The kernels' slab 7-tuple for a general basis tabulated along the wheel path.
-
-    Args:
-        phi: φ_k(x_i, y_path) [-], shape (n_modes, nx), on x_i = i·lx/(nx − 1), nx ≥ 2.
-        dphi: ∂φ_k/∂x at the same points [1/m], same shape.
-        omega2: ω_k² [1/s²], shape (n_modes,).
-        modal_mass: m_k = ∫∫μ·φ_k² dA [kg], shape (n_modes,) or scalar.
-        omega_b: the slab's damping ω_b [rad/s] (docs/model.md#slab).
-        n_axles: axles of the vehicle.
-        lx: slab length [m] spanned by the grid.
-    """
-    ph = np.ascontiguousarray(phi, dtype=np.float64)
-    dph = np.ascontiguousarray(dphi, dtype=np.float64)
-    if ph.ndim != 2 or ph.shape[1] < 2 or dph.shape != ph.shape:
-        raise ValueError(f"phi and dphi must have one shape (n_modes, nx ≥ 2), got {ph.shape}, {dph.shape}")
-    M = ph.shape[0]
-    om2 = np.asarray(omega2, dtype=np.float64).reshape(-1)
-    mass = np.broadcast_to(np.asarray(modal_mass, dtype=np.float64).reshape(-1), (M,))
-    if om2.shape != (M,):
-        raise ValueError(f"omega2 must have one entry per mode, n_modes = {M}, got {om2.size}")
-    if not (lx > 0.0 and np.all(mass > 0.0)):
-        raise ValueError("lx and every modal mass must be positive")
-    return (
-        np.full(M, float(lx)),
-        np.ones((int(n_axles), 1)),
-        np.ascontiguousarray(om2.reshape(M, 1)),
-        np.ascontiguousarray((1.0 / mass).reshape(M, 1)),
-        np.full((M, 1), 2.0 * float(omega_b)),
-        ph,
-        dph,
-    )
-
-
-@overload(slab_tables)
-def _slab_tables_compiled(slab):
-    if len(slab) == 7:
-        return lambda slab: (slab[5], slab[6])
-    return lambda slab: (np.zeros((0, 0)), np.zeros((0, 0)))
-
-
-def pack_vehicle(vehicle_arrays: tuple[Any, ...]) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
-    """The kernels' vehicle ``(fv, iv)`` from :attr:`pavedyn.coupling.CoupledSystem.vehicle_arrays`.
-
-    Two flat arrays instead of a tuple of ten: every array taken out of a tuple inside a compiled
-    loop costs an atomic reference count, which here cost more than the arithmetic. B is stored
-    dense, row-major: a vehicle has a handful of members and dofs, and the dense products ran in half
-    the time of sparse ones (whose index loads form a chain of dependent loads); summed in the same
-    order with exact zeros, they give the same bits.
-
-    ``iv = [n, nm, na, 0, member_axle (nm), tyre_of_axle (na)]``;
-    ``fv = [mass⁻¹ (n), k (nm), b (nm), friction (nm), ḋc (nm), G (na), offsets (na), B (nm·n)]``.
-    """
-    minv, B, k, b, fric, fdc, member_axle, tyre_of_axle, G, offsets = vehicle_arrays
-    B = np.asarray(B, dtype=np.float64)
-    nm, n = B.shape
-    na = len(G)
-    iv = np.concatenate([[n, nm, na, 0], member_axle, tyre_of_axle]).astype(np.int64)
-    fv = np.concatenate([minv, k, b, fric, fdc, G, offsets, B.ravel()]).astype(np.float64)
-    return fv, iv
-
-
 @jit_borrow
 def road_under_axles(X, dX, A, Ad, v, eps, u, ud):
     """Road surface under each axle (docs/model.md#coupling): u_j = -w(x_j), u̇_j = -(∂w/∂t + v·∂w/∂x) on the
@@ -260,17 +192,17 @@ def member_forces(y, u, ud, fv, iv, friction_tanh, s, P):
     """Member forces ``s`` (tension positive) [N] and axle loads ``P`` (downwards positive) [N] for
     the vehicle state ``y[:2n] = [r, ṙ]`` on the road ``u``, ``u̇`` (docs/model.md#vehicle):
     d = B·r − u_c, s = k·d + b·ḋ + f·clip(ḋ/ḋc, −1, 1) (or tanh), P = G − s_tyre."""
-    n = iv[0]
-    nm = iv[1]
-    na = iv[2]
-    i_ma = 4
-    i_ta = i_ma + nm
-    f_k = n
-    f_b = f_k + nm
-    f_f = f_b + nm
-    f_dc = f_f + nm
-    f_G = f_dc + nm
-    f_B = f_G + 2 * na
+    n = iv[I_N]
+    nm = iv[I_NM]
+    na = iv[I_NA]
+    i_ma = iv[I_MEMBER_AXLE]
+    i_ta = iv[I_TYRE_OF_AXLE]
+    f_k = iv[I_K]
+    f_b = iv[I_DAMP]
+    f_f = iv[I_FRICTION]
+    f_dc = iv[I_DC]
+    f_G = iv[I_G]
+    f_B = iv[I_B]
     for i in range(nm):
         d = 0.0
         dd = 0.0
@@ -299,22 +231,23 @@ def member_forces(y, u, ud, fv, iv, friction_tanh, s, P):
 @jit_borrow
 def vehicle_rates(y, s, fv, iv, dy):
     """dy[:n] = ṙ, dy[n:2n] = r̈ = M⁻¹·(−Bᵀ·s) (docs/model.md#vehicle)."""
-    n = iv[0]
-    nm = iv[1]
-    f_B = n + 4 * nm + 2 * iv[2]
+    n = iv[I_N]
+    nm = iv[I_NM]
+    f_B = iv[I_B]
+    f_minv = iv[I_MINV]
     for l in range(n):  # noqa: E741
         dy[l] = y[n + l]
         acc = 0.0
         for i in range(nm):
             acc -= fv[f_B + i * n + l] * s[i]
-        dy[n + l] = acc * fv[l]
+        dy[n + l] = acc * fv[f_minv + l]
 
 
-def vehicle_offsets(veh: tuple[NDArray[np.float64], NDArray[np.int64]]) -> NDArray[np.float64]:
-    """Axle offsets [m] from a packed vehicle."""
-    fv, iv = veh
-    n, nm, na = int(iv[0]), int(iv[1]), int(iv[2])
-    return fv[n + 4 * nm + na : n + 4 * nm + 2 * na]
+@_jit
+def axle_offsets(veh):
+    """A copy of the axle offsets [m] of a packed vehicle (compiled code's accessor)."""
+    start = veh.iv[I_OFFSETS]
+    return veh.fv[start : start + veh.iv[I_NA]].copy()
 
 
 @_jit
@@ -331,7 +264,7 @@ def rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, d
     ``u``, ``ud`` (n_axles,), ``s`` (n_members,). The generated kernels
     (:mod:`pavedyn.integrators.specialised`) write these same terms in the same order.
     """
-    n = iv[0]
+    n = iv[I_N]
     na = eps.size
     M = omega2.shape[0]
     N = omega2.shape[1]
@@ -418,29 +351,31 @@ def rk4_stages(
 def rhs(t, y, eps, v, veh, slab, friction_tanh, dy, P, ws):
     """Write ẏ at time ``t`` [s] into ``dy`` and the axle loads P_j (downwards positive) [N] into ``P``.
 
-    ``veh`` is the pair of :func:`pack_vehicle`, ``slab`` the tuple of
-    :attr:`pavedyn.coupling.CoupledSystem.slab_arrays`. ``eps[j]`` is 1.0 while axle j is on the
+    ``veh`` and ``slab``: :attr:`pavedyn.coupling.CoupledSystem.vehicle_arrays` and ``.slab_arrays``
+    (:mod:`pavedyn.integrators.arrays`). ``eps[j]`` is 1.0 while axle j is on the
     slab, else 0.0 (constant over an integration segment). ``ws``: scratch of length ≥
     :func:`scratch_size`.
     """
-    fv, iv = veh
-    kx, Yc, omega2, inv_mass, damp = slab[0], slab[1], slab[2], slab[3], slab[4]
-    phi_tab, dphi_tab = slab_tables(slab)
-    n = iv[0]
-    nm = iv[1]
-    na = iv[2]
+    fv = veh.fv
+    iv = veh.iv
+    kx = slab.kx
+    nm = iv[I_NM]
+    na = iv[I_NA]
     M = kx.size
-    offsets = fv[n + 4 * nm + na : n + 4 * nm + 2 * na]
+    offsets = fv[iv[I_OFFSETS] : iv[I_OFFSETS] + na]
     X = np.empty((na, M))
     dX = np.empty((na, M))
     sc = np.empty((na, 2))
-    axle_x_factors(t, v, kx, offsets, phi_tab, dphi_tab, X, dX, sc)
+    axle_x_factors(t, v, kx, offsets, slab.phi_tab, slab.dphi_tab, X, dX, sc)
     A = ws[: na * M].reshape((na, M))
     Ad = ws[na * M : 2 * na * M].reshape((na, M))
     u = ws[2 * na * M : 2 * na * M + na]
     ud = ws[2 * na * M + na : 2 * na * M + 2 * na]
     s = ws[2 * na * M + 2 * na : 2 * na * M + 2 * na + nm]
-    rhs_x(y, X, dX, eps, v, fv, iv, Yc, omega2, inv_mass, damp, friction_tanh, dy, P, A, Ad, u, ud, s)
+    rhs_x(
+        y, X, dX, eps, v, fv, iv, slab.Yc, slab.omega2, slab.inv_mass, slab.damp, friction_tanh, dy, P, A, Ad,
+        u, ud, s,
+    )  # fmt: skip
 
 
 @jit_borrow
@@ -552,13 +487,19 @@ def passage_rk4(
     same length, filled with -1 beforehand) the index of the observation each was taken at;
     ``q_every`` must be a multiple of ``obs_every``.
     """
-    fv, iv = veh
-    kx, Yc, omega2, inv_mass, damp = slab[0], slab[1], slab[2], slab[3], slab[4]
-    phi_tab, dphi_tab = slab_tables(slab)
-    n = iv[0]
-    nm = iv[1]
-    na = iv[2]
-    offsets = fv[n + 4 * nm + na : n + 4 * nm + 2 * na].copy()
+    fv = veh.fv
+    iv = veh.iv
+    kx = slab.kx
+    Yc = slab.Yc
+    omega2 = slab.omega2
+    inv_mass = slab.inv_mass
+    damp = slab.damp
+    phi_tab = slab.phi_tab
+    dphi_tab = slab.dphi_tab
+    n = iv[I_N]
+    nm = iv[I_NM]
+    na = iv[I_NA]
+    offsets = axle_offsets(veh)
     M = kx.size
     ny = y0.size
     o_q = 2 * n
@@ -646,11 +587,11 @@ def passage_rk4(
 def passage_rk4_plain(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, friction_tanh):
     """The straightforward fixed-step RK4 loop (every stage through :func:`rhs`, every grid point
     stored): the reference the fast kernel is tested against."""
-    iv = veh[1]
-    n = iv[0]
-    nm = iv[1]
-    na = iv[2]
-    M = slab[0].size
+    iv = veh.iv
+    n = iv[I_N]
+    nm = iv[I_NM]
+    na = iv[I_NA]
+    M = slab.kx.size
     ny = y0.size
     o_q = 2 * n
     n_obs = 0
@@ -706,11 +647,11 @@ def passage_rk4_plain(y0, breaks, seg_eps, seg_steps, v, veh, slab, Xmid, Ymid, 
 def observe(ts, Y, eps, v, veh, slab, Xmid, Ymid, friction_tanh):
     """Mid-slab deflection, axle loads and the deflection under each axle (0 off the slab) at the
     states ``Y[:, i]`` (shape (ny, n_t)) at times ``ts``."""
-    iv = veh[1]
-    n = iv[0]
-    nm = iv[1]
-    na = iv[2]
-    M = slab[0].size
+    iv = veh.iv
+    n = iv[I_N]
+    nm = iv[I_NM]
+    na = iv[I_NA]
+    M = slab.kx.size
     ny = Y.shape[0]
     nt = ts.size
     w_out = np.empty(nt)

@@ -30,10 +30,12 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from pavedyn.integrators.arrays import I_N, I_NA, I_NM
 from pavedyn.integrators.kernels import (
     RESYNC_STEPS,
     accumulate,
     advance_x_factors,
+    axle_offsets,
     axle_x_factors,
     copy_x_factors,
     jit_borrow,
@@ -273,10 +275,7 @@ def passage_modal(
     seg_steps,
     v,
     veh,
-    kx,
-    phi_tab,
-    dphi_tab,
-    Y,
+    slab,
     Xmid,
     Ymid,
     coefs,
@@ -291,19 +290,25 @@ def passage_modal(
     q_at=None,
 ):
     """One passage by exact modal propagation (module docstring); arguments as
-    :func:`pavedyn.integrators.kernels.passage_rk4`, plus the wheel path's y-factors ``Y`` (N,), the
-    per-segment coefficients of :func:`segment_coefficients` (``coefs`` (n_seg, M, N, N_COEF),
-    ``contacts`` (n_seg, 4, 3, M)), the iteration's tolerance ``tol`` [N] and ``max_iter``; ``q_out``,
-    ``q_every``, ``q_at`` as there (q row-major (M, N)).
+    :func:`pavedyn.integrators.kernels.passage_rk4` (every axle on the same wheel paths: the
+    y-factors ``Y`` (N,) are the first row of ``slab.Yc``), plus the per-segment coefficients of
+    :func:`segment_coefficients` (``coefs`` (n_seg, M, N, N_COEF), ``contacts`` (n_seg, 4, 3, M)),
+    the iteration's tolerance ``tol`` [N] and ``max_iter``; ``q_out``, ``q_every``, ``q_at`` as
+    there (q row-major (M, N)).
 
     Returns (t, w_mid, P, w_wheel, r, segment, stat, status, iterations): ``iterations`` = [total, max
     per step, steps that hit ``max_iter``].
     """
-    fv, iv = veh
-    n = iv[0]
-    nm = iv[1]
-    na = iv[2]
-    offsets = fv[n + 4 * nm + na : n + 4 * nm + 2 * na].copy()
+    fv = veh.fv
+    iv = veh.iv
+    kx = slab.kx
+    phi_tab = slab.phi_tab
+    dphi_tab = slab.dphi_tab
+    Y = slab.Yc[0].copy()
+    n = iv[I_N]
+    nm = iv[I_NM]
+    na = iv[I_NA]
+    offsets = axle_offsets(veh)
     M = kx.size
     N = Y.size
     o_q = 2 * n

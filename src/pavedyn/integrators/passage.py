@@ -20,6 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 from pavedyn.coupling import CoupledSystem, Schedule
 from pavedyn.errors import ComputationError
 from pavedyn.integrators import kernels, modal, specialised
+from pavedyn.integrators.arrays import VehicleArrays
 
 IvpMethod = Literal["RK45", "DOP853", "Radau", "BDF", "LSODA"]
 
@@ -225,7 +226,7 @@ class _Setup:
     q: NDArray[np.float64] | None
     q_every: int
     q_at: NDArray[np.int64] | None
-    veh: tuple[NDArray[np.float64], NDArray[np.int64]]
+    veh: VehicleArrays
     tanh: bool
     kind: specialised.Kind
     specialise: bool
@@ -259,10 +260,10 @@ class _Setup:
         steps = sched.steps(dt)
         obs_every = _obs_every(dt, dt_out)
         q_every = _q_every(dt, obs_every, q_dt_out)
-        veh = kernels.pack_vehicle(system.vehicle_arrays)
+        veh = system.vehicle_arrays
         tanh = system.friction_law == "tanh"
         q, q_at = _q_buffers(system, steps, q_every, store_q)
-        M, N = system.slab_arrays[2].shape
+        M, N = system.slab_arrays.basis_size
         ref = _stat_reference(system)
         return cls(sched, steps, obs_every, ref, q, q_every, q_at, veh, tanh, kind, specialise, M, N)
 
@@ -295,11 +296,13 @@ def modal_coefficients(
     system: CoupledSystem, sched: Schedule, steps: NDArray[np.int64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Per-segment coefficients of :func:`pavedyn.integrators.modal.passage_modal`."""
-    _, Yc, omega2, inv_mass, damp = system.slab_arrays[:5]
-    if not np.all(Yc == Yc[0]):
+    slab = system.slab_arrays
+    if not np.all(slab.Yc == slab.Yc[0]):
         raise ValueError("the modal integrator needs every axle on the same wheel paths y_track")
     h = np.diff(sched.breaks) / steps
-    parts = [modal.segment_coefficients(omega2, damp, inv_mass, Yc[0], float(hs)) for hs in h]
+    parts = [
+        modal.segment_coefficients(slab.omega2, slab.damp, slab.inv_mass, slab.Yc[0], float(hs)) for hs in h
+    ]
     coefs = np.ascontiguousarray(np.stack([p[0] for p in parts]))
     contacts = np.ascontiguousarray(np.stack([p[1] for p in parts]))
     return coefs, contacts
@@ -330,7 +333,6 @@ def integrate_modal(
     """
     run = _Setup.of(system, speed, dt, dt_out, store_q, q_dt_out, "modal", specialise)
     coefs, contacts = modal_coefficients(system, run.sched, run.steps)
-    kx, Yc = system.slab_arrays[0], system.slab_arrays[1]
     t, w, P, wu, r, seg, stat, status, iters = run.kernel(
         system.initial_state(r0),
         run.sched.breaks,
@@ -338,9 +340,7 @@ def integrate_modal(
         run.steps,
         float(speed),
         run.veh,
-        kx,
-        *kernels.slab_tables(system.slab_arrays),
-        np.ascontiguousarray(Yc[0]),
+        system.slab_arrays,
         *system.mid_factors,
         coefs,
         contacts,
@@ -379,11 +379,11 @@ def integrate_ivp(
     sched = system.schedule(speed)
     steps = sched.steps(dt_obs)
     q_every = _q_every(dt_obs, 1, q_dt_out)
-    veh, slab = kernels.pack_vehicle(system.vehicle_arrays), system.slab_arrays
+    veh, slab = system.vehicle_arrays, system.slab_arrays
     Xmid, Ymid = system.mid_factors
     tanh = system.friction_law == "tanh"
     n_axles = system.vehicle.offsets.size
-    ws = np.zeros(kernels.scratch_size(n_axles, system.vehicle.k.size, slab[0].size))
+    ws = np.zeros(kernels.scratch_size(n_axles, veh.nm, slab.kx.size))
     P = np.empty(n_axles)
     y = system.initial_state(r0)
     ts, ws_, Ps, wus, rs, segs, qs, q_at = [], [], [], [], [], [], [], []

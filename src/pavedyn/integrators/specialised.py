@@ -15,9 +15,9 @@ modal integrator ``member_forces``, ``vehicle_rates``; for both ``advance_x_fact
 ``copy_x_factors``), with the signatures and the arithmetic, term by term in the same order, of
 their generic counterparts, and then a copy of the generic loop's own source, so each loop exists
 once in the code base and is compiled against the specialised pieces. The file is named by a hash
-of its text (which records a hash of ``kernels.py`` and ``modal.py``); numba's on-disk cache
-(``cache=True``) keeps the machine code beside it, so a structure compiles once per machine (about
-4–5 s). The directory is ``$PAVEDYN_CACHE_DIR``, else ``$XDG_CACHE_HOME/pavedyn`` or
+of its text (which records a hash of ``arrays.py``, ``kernels.py`` and ``modal.py``); numba's
+on-disk cache (``cache=True``) keeps the machine code beside it, so a structure compiles once per
+machine (about 4–5 s). The directory is ``$PAVEDYN_CACHE_DIR``, else ``$XDG_CACHE_HOME/pavedyn`` or
 ``~/.cache/pavedyn``, else a per-user temporary directory; it may be deleted at any time.
 
 Skipping the zero products leaves every other floating-point operation of the generic kernels in
@@ -42,9 +42,9 @@ from typing import Any, Literal
 
 import numba
 import numpy as np
-from numpy.typing import NDArray
 
-from pavedyn.integrators import kernels, modal
+from pavedyn.integrators import arrays, kernels, modal
+from pavedyn.integrators.arrays import VehicleArrays, fv_layout
 
 _INDENT = "    "
 
@@ -75,76 +75,34 @@ class Structure:
     N: int
 
     @classmethod
-    def of(
-        cls,
-        veh: tuple[NDArray[np.float64], NDArray[np.int64]],
-        M: int,
-        N: int,
-        friction_tanh: bool,
-    ) -> Structure:
-        """The structure of a packed vehicle (:func:`pavedyn.integrators.kernels.pack_vehicle`)."""
-        fv, iv = veh
-        n, nm, na = int(iv[0]), int(iv[1]), int(iv[2])
-        lay = _Layout(n, nm, na)
-        B = fv[lay.B : lay.B + nm * n].reshape(nm, n)
+    def of(cls, veh: VehicleArrays, M: int, N: int, friction_tanh: bool) -> Structure:
+        """The structure of a packed vehicle (:class:`pavedyn.integrators.arrays.VehicleArrays`)."""
+        B = veh.B
         return cls(
-            n=n,
-            nm=nm,
-            na=na,
-            B_nonzero=tuple(tuple(int(c) for c in np.flatnonzero(B[i])) for i in range(nm)),
-            member_axle=tuple(int(a) for a in iv[4 : 4 + nm]),
-            tyre_of_axle=tuple(int(a) for a in iv[4 + nm : 4 + nm + na]),
-            friction=tuple(bool(f != 0.0) for f in fv[lay.f : lay.f + nm]),
+            n=veh.n,
+            nm=veh.nm,
+            na=veh.na,
+            B_nonzero=tuple(tuple(int(c) for c in np.flatnonzero(B[i])) for i in range(veh.nm)),
+            member_axle=tuple(int(a) for a in veh.member_axle),
+            tyre_of_axle=tuple(int(a) for a in veh.tyre_of_axle),
+            friction=tuple(bool(f != 0.0) for f in veh.friction),
             friction_tanh=bool(friction_tanh),
             M=int(M),
             N=int(N),
         )
 
 
-@dataclass(frozen=True)
-class _Layout:
-    """Offsets into the packed vehicle ``fv`` (:func:`pavedyn.integrators.kernels.pack_vehicle`)."""
-
-    n: int
-    nm: int
-    na: int
-
-    @property
-    def k(self) -> int:
-        return self.n
-
-    @property
-    def b(self) -> int:
-        return self.n + self.nm
-
-    @property
-    def f(self) -> int:
-        return self.n + 2 * self.nm
-
-    @property
-    def dc(self) -> int:
-        return self.n + 3 * self.nm
-
-    @property
-    def G(self) -> int:
-        return self.n + 4 * self.nm
-
-    @property
-    def B(self) -> int:
-        return self.n + 4 * self.nm + 2 * self.na
-
-
 def _parameter_lines(
     st: Structure, *, masses: bool = True, members: bool = True, loads: bool = True
 ) -> list[str]:
     """Locals holding the vehicle's parameters, read once per call."""
-    lay = _Layout(st.n, st.nm, st.na)
-    out = [f"c_minv{c} = fv[{c}]" for c in range(st.n)] if masses else []
+    lay = fv_layout(st.n, st.nm, st.na)
+    out = [f"c_minv{c} = fv[{lay.minv + c}]" for c in range(st.n)] if masses else []
     for i in range(st.nm):
         if members:
-            out += [f"c_k{i} = fv[{lay.k + i}]", f"c_b{i} = fv[{lay.b + i}]"]
+            out += [f"c_k{i} = fv[{lay.k + i}]", f"c_b{i} = fv[{lay.damp + i}]"]
             if st.friction[i]:
-                out += [f"c_fr{i} = fv[{lay.f + i}]", f"c_dc{i} = fv[{lay.dc + i}]"]
+                out += [f"c_fr{i} = fv[{lay.friction + i}]", f"c_dc{i} = fv[{lay.dc + i}]"]
         out += [f"c_B{i}_{c} = fv[{lay.B + i * st.n + c}]" for c in st.B_nonzero[i]]
     if loads:
         out += [f"c_G{j} = fv[{lay.G + j}]" for j in range(st.na)]
@@ -410,10 +368,11 @@ def source(st: Structure, kind: Kind = "rk4") -> str:
     shared = sorted(
         name for name in loop.py_func.__code__.co_names if name not in pieces and hasattr(home, name)
     )
-    sources = b"".join(Path(m.__file__ or "").read_bytes() for m in (kernels, modal))
+    sources = b"".join(Path(m.__file__ or "").read_bytes() for m in (arrays, kernels, modal))
     lines = [
         f'"""{kind} passage kernel generated by pavedyn.integrators.specialised for {st!r}."""',
-        f"# kernels.py + modal.py {hashlib.sha256(sources).hexdigest()[:16]}, numba {numba.__version__}",
+        f"# arrays.py + kernels.py + modal.py {hashlib.sha256(sources).hexdigest()[:16]}, "
+        f"numba {numba.__version__}",
         "import numpy as np",
         "from numba import njit",
         "from pavedyn.integrators.kernels import _jit, jit_borrow, x_factors_table",

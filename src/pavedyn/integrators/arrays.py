@@ -1,0 +1,306 @@
+"""The kernels' inputs as named structures, and the one place that builds them (no numba here).
+
+:class:`SlabArrays` holds the slab's modal data as the kernels take it, :class:`VehicleArrays` the
+packed vehicle. Both are NamedTuples of arrays, which numba takes as arguments; the compiled code
+reads their fields by name (``slab.omega2``, ``veh.fv``). The builders :func:`slab_arrays` and
+:func:`vehicle_arrays` (cached per system as :attr:`pavedyn.coupling.CoupledSystem.slab_arrays`
+and ``.vehicle_arrays``) and :func:`tabulated_slab_arrays` are the only code that packs them.
+
+The packed vehicle is two flat arrays instead of ten: every array taken out of a tuple inside a
+compiled loop costs an atomic reference count, which there cost more than the arithmetic. Where
+each block starts in ``fv`` is computed once, by :func:`fv_layout`, and written into the header of
+``iv``; compiled code reads it there (``fv[iv[I_K] + i]``), Python code through the accessors of
+:class:`VehicleArrays`, and the generated kernels (:mod:`pavedyn.integrators.specialised`) write
+the same offsets as literals.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+if TYPE_CHECKING:
+    from pavedyn.coupling import CoupledSystem
+
+F64 = NDArray[np.float64]
+
+# The header of ``iv``: sizes, then where each block starts (in ``fv`` for the float blocks, in ``iv``
+# for the integer ones).
+I_N = 0  # vehicle dofs n
+I_NM = 1  # members nm
+I_NA = 2  # axles na
+I_MINV = 3  # mass⁻¹ (n) [1/kg], 0 for a massless dof
+I_K = 4  # member stiffness k (nm) [N/m]
+I_DAMP = 5  # member damping b (nm) [N·s/m]
+I_FRICTION = 6  # friction force f (nm) [N]
+I_DC = 7  # friction velocity ḋc (nm) [m/s] (1 where a member has none)
+I_G = 8  # static axle load G (na) [N]
+I_OFFSETS = 9  # axle offsets behind the first axle (na) [m]
+I_B = 10  # B (nm, n) row-major [-]
+I_MEMBER_AXLE = 11  # in iv: the axle whose road enters each member (nm), -1 none
+I_TYRE_OF_AXLE = 12  # in iv: the member carrying each axle's load (na), -1 none
+HEADER = 13
+
+
+class FvLayout(NamedTuple):
+    """Where each block of the packed vehicle's ``fv`` starts (:class:`VehicleArrays`)."""
+
+    minv: int
+    k: int
+    damp: int
+    friction: int
+    dc: int
+    G: int
+    offsets: int
+    B: int
+    size: int
+
+
+def fv_layout(n: int, nm: int, na: int) -> FvLayout:
+    """The layout of ``fv`` for ``n`` dofs, ``nm`` members and ``na`` axles: the one place it is derived."""
+    k = n
+    G = k + 4 * nm
+    B = G + 2 * na
+    return FvLayout(0, k, k + nm, k + 2 * nm, k + 3 * nm, G, G + na, B, B + nm * n)
+
+
+class SlabArrays(NamedTuple):
+    """The slab's modal data as the kernels take it (state layout: q row-major (M, N)).
+
+    Sine basis: ``kx`` (M,) the x wave numbers, harmonics kx[m] = (m+1)·kx[0] [1/m]; ``Yc``
+    (n_axles, N) = Y_n at each axle's wheel path(s) [-]; ``omega2`` ω² (M, N) [1/s²]; ``inv_mass``
+    1/modal mass (M, N) [1/kg]; ``damp`` 2·ω_b (M, N) [1/s]; ``phi_tab``, ``dphi_tab`` empty (0, 0).
+
+    Tabulated (general) basis of M = n_modes shapes φ_k(x, y) along the wheel path, N = 1: ``kx`` =
+    full(M, lx) (the length [m] the table's grid spans; no wave numbers), ``Yc`` = ones (n_axles, 1),
+    ω², 1/modal mass, 2·ω_b of shape (M, 1); ``phi_tab[k, i]`` = φ_k(x_i, y_path) [-],
+    ``dphi_tab[k, i]`` = ∂φ_k/∂x(x_i, y_path) [1/m] on x_i = i·lx/(nx − 1), nx ≥ 2. The kernels
+    interpolate the x-factors (cubic Hermite) instead of rotating them.
+    """
+
+    kx: F64
+    Yc: F64
+    omega2: F64
+    inv_mass: F64
+    damp: F64
+    phi_tab: F64
+    dphi_tab: F64
+
+    @property
+    def tabulated(self) -> bool:
+        """Whether the basis is tabulated along the path (else the sine basis)."""
+        return bool(self.phi_tab.shape[1] > 0)
+
+    @property
+    def basis_size(self) -> tuple[int, int]:
+        """(M, N): the modes along x and y (N = 1 for a tabulated basis)."""
+        M, N = self.omega2.shape
+        return int(M), int(N)
+
+
+class VehicleArrays(NamedTuple):
+    """The packed vehicle: ``fv`` the float blocks of :class:`FvLayout`, ``iv`` the header (``I_*``)
+    followed by ``member_axle`` (nm) and ``tyre_of_axle`` (na).
+
+    B is stored dense: a vehicle has a handful of members and dofs, and the dense products ran in
+    half the time of sparse ones (whose index loads form a chain of dependent loads); summed in the
+    same order with exact zeros, they give the same bits.
+    """
+
+    fv: F64
+    iv: NDArray[np.int64]
+
+    @property
+    def n(self) -> int:
+        return int(self.iv[I_N])
+
+    @property
+    def nm(self) -> int:
+        return int(self.iv[I_NM])
+
+    @property
+    def na(self) -> int:
+        return int(self.iv[I_NA])
+
+    @property
+    def layout(self) -> FvLayout:
+        return fv_layout(self.n, self.nm, self.na)
+
+    def _block(self, at: int, size: int) -> F64:
+        start = int(self.iv[at])
+        return self.fv[start : start + size]
+
+    @property
+    def minv(self) -> F64:
+        """1/mass of each dof [1/kg] (0: massless)."""
+        return self._block(I_MINV, self.n)
+
+    @property
+    def k(self) -> F64:
+        """Member stiffnesses [N/m]."""
+        return self._block(I_K, self.nm)
+
+    @property
+    def damp(self) -> F64:
+        """Member dampings [N·s/m]."""
+        return self._block(I_DAMP, self.nm)
+
+    @property
+    def friction(self) -> F64:
+        """Member friction forces [N]."""
+        return self._block(I_FRICTION, self.nm)
+
+    @property
+    def dc(self) -> F64:
+        """Friction velocities ḋc [m/s]."""
+        return self._block(I_DC, self.nm)
+
+    @property
+    def G(self) -> F64:
+        """Static axle loads [N]."""
+        return self._block(I_G, self.na)
+
+    @property
+    def offsets(self) -> F64:
+        """Axle offsets behind the first axle [m]."""
+        return self._block(I_OFFSETS, self.na)
+
+    @property
+    def B(self) -> F64:
+        """Member elongations per dof, (nm, n) [-]."""
+        return self._block(I_B, self.nm * self.n).reshape(self.nm, self.n)
+
+    @property
+    def member_axle(self) -> NDArray[np.int64]:
+        start = int(self.iv[I_MEMBER_AXLE])
+        return self.iv[start : start + self.nm]
+
+    @property
+    def tyre_of_axle(self) -> NDArray[np.int64]:
+        start = int(self.iv[I_TYRE_OF_AXLE])
+        return self.iv[start : start + self.na]
+
+
+def pack_vehicle(
+    minv: ArrayLike,
+    B: ArrayLike,
+    k: ArrayLike,
+    damp: ArrayLike,
+    friction: ArrayLike,
+    dc: ArrayLike,
+    member_axle: ArrayLike,
+    tyre_of_axle: ArrayLike,
+    G: ArrayLike,
+    offsets: ArrayLike,
+) -> VehicleArrays:
+    """The packed vehicle from its blocks (units as :class:`VehicleArrays`' accessors)."""
+    Bm = np.asarray(B, dtype=np.float64)
+    nm, n = Bm.shape
+    na = len(np.asarray(G))
+    lay = fv_layout(n, nm, na)
+    header = np.zeros(HEADER, dtype=np.int64)
+    header[[I_N, I_NM, I_NA]] = n, nm, na
+    header[[I_MINV, I_K, I_DAMP, I_FRICTION, I_DC, I_G, I_OFFSETS, I_B]] = lay[:8]
+    header[I_MEMBER_AXLE] = HEADER
+    header[I_TYRE_OF_AXLE] = HEADER + nm
+    iv = np.concatenate([header, np.asarray(member_axle), np.asarray(tyre_of_axle)]).astype(np.int64)
+    fv = np.concatenate(
+        [np.asarray(a, dtype=np.float64).ravel() for a in (minv, k, damp, friction, dc, G, offsets, Bm)]
+    )
+    assert fv.size == lay.size
+    return VehicleArrays(fv, iv)
+
+
+def vehicle_arrays(system: CoupledSystem) -> VehicleArrays:
+    """The packed vehicle of ``system`` (prefer the cached :attr:`CoupledSystem.vehicle_arrays`)."""
+    v = system.vehicle
+    minv = np.where(v.mass > 0.0, 1.0 / np.where(v.mass > 0.0, v.mass, 1.0), 0.0)
+    dc = np.where(v.friction_velocity > 0.0, v.friction_velocity, 1.0)
+    return pack_vehicle(
+        minv, v.B.reshape(v.B.shape[0], v.n_dof), v.k, v.b, v.friction, dc, v.member_axle, v.tyre_of_axle,
+        v.G, v.offsets,
+    )  # fmt: skip
+
+
+def tabulated_slab_arrays(
+    phi: ArrayLike,
+    dphi: ArrayLike,
+    omega2: ArrayLike,
+    modal_mass: ArrayLike,
+    omega_b: float,
+    n_axles: int,
+    *,
+    lx: float,
+) -> SlabArrays:
+    """The kernels' slab arrays for a general basis tabulated along the wheel path.
+
+    Args:
+        phi: φ_k(x_i, y_path) [-], shape (n_modes, nx), on x_i = i·lx/(nx − 1), nx ≥ 2.
+        dphi: ∂φ_k/∂x at the same points [1/m], same shape.
+        omega2: ω_k² [1/s²], shape (n_modes,).
+        modal_mass: m_k = ∫∫μ·φ_k² dA [kg], shape (n_modes,) or scalar.
+        omega_b: the slab's damping ω_b [rad/s] (docs/model.md#slab).
+        n_axles: axles of the vehicle.
+        lx: slab length [m] spanned by the grid.
+    """
+    ph = np.ascontiguousarray(phi, dtype=np.float64)
+    dph = np.ascontiguousarray(dphi, dtype=np.float64)
+    if ph.ndim != 2 or ph.shape[1] < 2 or dph.shape != ph.shape:
+        raise ValueError(f"phi and dphi must have one shape (n_modes, nx ≥ 2), got {ph.shape}, {dph.shape}")
+    M = ph.shape[0]
+    om2 = np.asarray(omega2, dtype=np.float64).reshape(-1)
+    mass = np.broadcast_to(np.asarray(modal_mass, dtype=np.float64).reshape(-1), (M,))
+    if om2.shape != (M,):
+        raise ValueError(f"omega2 must have one entry per mode, n_modes = {M}, got {om2.size}")
+    if not (lx > 0.0 and np.all(mass > 0.0)):
+        raise ValueError("lx and every modal mass must be positive")
+    return SlabArrays(
+        np.full(M, float(lx)),
+        np.ones((int(n_axles), 1)),
+        np.ascontiguousarray(om2.reshape(M, 1)),
+        np.ascontiguousarray((1.0 / mass).reshape(M, 1)),
+        np.full((M, 1), 2.0 * float(omega_b)),
+        ph,
+        dph,
+    )
+
+
+def slab_arrays(system: CoupledSystem) -> SlabArrays:
+    """The slab arrays of ``system`` (prefer the cached :attr:`CoupledSystem.slab_arrays`): the sine
+    basis analytically, any other basis (or any basis under a contact patch) tabulated along the
+    wheel paths, averaged over them."""
+    from pavedyn.coupling import PATH_TABLE_POINTS, patch_path_table
+    from pavedyn.slab.basis import SineBasis
+
+    b = system.basis
+    n_axles = system.vehicle.offsets.size
+    if system.contact_patch is None and isinstance(b, SineBasis):
+        y_path = b.y_factors(np.asarray(system.paths)).mean(axis=1)
+        Yc = np.repeat(y_path[None, :], n_axles, axis=0)
+        return SlabArrays(
+            b.kx.copy(),
+            np.ascontiguousarray(Yc),
+            np.ascontiguousarray(b.omega2),
+            np.ascontiguousarray(1.0 / b.modal_mass),
+            np.full((b.M, b.N), 2.0 * b.plate.omega_b),
+            np.zeros((0, 0)),
+            np.zeros((0, 0)),
+        )
+    patch = system.contact_patch
+    if patch is not None:
+        xi = np.linspace(0.0, system.path_length, PATH_TABLE_POINTS)
+        tables = [patch_path_table(b, y, xi, patch) for y in system.paths]
+    else:
+        x_grid = np.linspace(0.0, b.plate.lx, PATH_TABLE_POINTS)
+        tables = [b.path_table(y, x_grid) for y in system.paths]
+    return tabulated_slab_arrays(
+        np.mean([t[0] for t in tables], axis=0),
+        np.mean([t[1] for t in tables], axis=0),
+        np.ravel(b.omega2),
+        np.ravel(b.modal_mass),
+        b.plate.omega_b,
+        n_axles,
+        lx=system.path_length,
+    )
