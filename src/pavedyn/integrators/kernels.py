@@ -17,10 +17,11 @@ integrator (:mod:`pavedyn.integrators.modal`) propagates the slab modes exactly 
 :func:`road_under_axles`, :func:`member_forces` and :func:`vehicle_rates` for the rest.
 
 State layout: ``y = [r (n), ṙ (n), q (M·N), q̇ (M·N)]`` with ``q`` stored row-major as (M, N).
-The kernels take the vehicle as :class:`pavedyn.integrators.arrays.VehicleArrays` (``veh``; the
-pieces of the time step its flat ``fv``, ``iv``, read through the header ``iv[I_*]``) and the slab
-as :class:`pavedyn.integrators.arrays.SlabArrays` (``slab``, either basis), both built by
-:mod:`pavedyn.integrators.arrays` only.
+The passage kernels take the vehicle as :class:`pavedyn.integrators.arrays.VehicleArrays` (``veh``)
+and the slab as :class:`pavedyn.integrators.arrays.SlabArrays` (``slab``, either basis), both built
+by :mod:`pavedyn.integrators.arrays` only. The pieces of the time step take the vehicle's two flat
+arrays ``fv``, ``iv`` and find each block through the header ``iv[I_*]``, and the slab's fields
+one by one: arrays passed alone cost no reference count where numba allows it (:mod:`.jit`).
 """
 
 from __future__ import annotations
@@ -352,9 +353,8 @@ def rhs(t, y, eps, v, veh, slab, friction_tanh, dy, P, ws):
     """Write ẏ at time ``t`` [s] into ``dy`` and the axle loads P_j (downwards positive) [N] into ``P``.
 
     ``veh`` and ``slab``: :attr:`pavedyn.coupling.CoupledSystem.vehicle_arrays` and ``.slab_arrays``
-    (:mod:`pavedyn.integrators.arrays`). ``eps[j]`` is 1.0 while axle j is on the
-    slab, else 0.0 (constant over an integration segment). ``ws``: scratch of length ≥
-    :func:`scratch_size`.
+    (:mod:`pavedyn.integrators.arrays`). ``eps[j]`` is 1.0 while axle j is on the slab, else 0.0
+    (constant over an integration segment). ``ws``: scratch of length ≥ :func:`scratch_size`.
     """
     fv = veh.fv
     iv = veh.iv
