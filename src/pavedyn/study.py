@@ -7,12 +7,19 @@ this process. Results come back in the order of the study, whatever the order of
 
 from __future__ import annotations
 
+import hashlib
+import os
+import pickle
 import signal
+import sys
+import threading
+import time
+from collections import OrderedDict
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor
 from contextlib import contextmanager
-from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Literal
+from dataclasses import dataclass, field, is_dataclass, replace
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -292,11 +299,85 @@ def _quasi_static_stress(system: CoupledSystem, model: StressModel, qs: RawPassa
     return passage_stresses(model, q, P, x, q)["sigma_max_MPa"] * 1e6
 
 
-def _run_task(
-    system: CoupledSystem, spec: StudySpec, stresses: StressModel | None, task: tuple[int, int]
-) -> PassageResult:
-    i, k = task
-    return run_passage(system, spec, spec.variants[i], spec.speeds_kmh[k], stresses)
+@dataclass(frozen=True, eq=False)
+class SystemRecipe:
+    """What rebuilds a study's system in another process: ``build(source)``.
+
+    ``build`` is a module-level function or a method (pickled by its qualified name), ``source``
+    small and picklable: a case (:meth:`pavedyn.io.case.Case.system` builds its system) or the
+    system's own parameters (:func:`system_recipe`). ``key``, a hash of both, names the system in the
+    worker processes' caches (:func:`built_in_worker`).
+    """
+
+    build: Callable[[Any], CoupledSystem]
+    source: Any
+    key: str
+
+    @classmethod
+    def of(cls, build: Callable[[Any], CoupledSystem], source: Any) -> SystemRecipe:
+        blob = pickle.dumps((build, source), protocol=pickle.HIGHEST_PROTOCOL)
+        return cls(build, source, hashlib.sha256(blob).hexdigest())
+
+    def system(self) -> CoupledSystem:
+        return self.build(self.source)
+
+
+def system_recipe(system: CoupledSystem) -> SystemRecipe:
+    """The recipe of a system given as such: the system without the tables it has built (the
+    kernels' path tables, a free-edge basis's eigenvectors), which the worker builds again, the same
+    way, on its first passage. A system whose basis is not a dataclass ships with that basis as it is."""
+    basis = replace(system.basis) if is_dataclass(system.basis) else system.basis
+    return SystemRecipe.of(_as_given, replace(system, basis=basis))
+
+
+def _as_given(system: CoupledSystem) -> CoupledSystem:
+    return system
+
+
+@dataclass(frozen=True)
+class PassageTask:
+    """One passage of a study as it is shipped to a worker: the system's recipe, the study (a few
+    numbers per speed and variant) and the passage's indices into ``spec.variants`` and
+    ``spec.speeds_kmh``; a few kB, whatever the number of modes."""
+
+    recipe: SystemRecipe
+    spec: StudySpec
+    variant: int
+    speed: int
+
+
+WORKER_CACHE_SIZE = 4
+"""Systems (with their tables and stress models) a worker process keeps: the studies it serves at
+once. A free-edge system's tables take about 12 kB per mode (8 MB for the paper-free case)."""
+
+_BUILT: OrderedDict[str, tuple[CoupledSystem, dict[StressOptions, StressModel]]] = OrderedDict()
+_BUILT_LOCK = threading.Lock()  # a thread pool's workers share this process's cache
+
+
+def built_in_worker(
+    recipe: SystemRecipe, options: StressOptions | None
+) -> tuple[CoupledSystem, StressModel | None]:
+    """The system of ``recipe`` and its stress model for ``options``, built once per process and kept
+    for the next passages of the study (the :data:`WORKER_CACHE_SIZE` most recent systems)."""
+    with _BUILT_LOCK:
+        entry = _BUILT.pop(recipe.key, None)
+        if entry is None:
+            entry = (recipe.system(), {})
+        _BUILT[recipe.key] = entry
+        while len(_BUILT) > WORKER_CACHE_SIZE:
+            _BUILT.popitem(last=False)
+        system, models = entry
+        if options is None:
+            return system, None
+        if options not in models:
+            models[options] = system_stress_model(system, options)
+        return system, models[options]
+
+
+def _run_task(task: PassageTask) -> PassageResult:
+    system, stresses = built_in_worker(task.recipe, task.spec.stresses)
+    spec = task.spec
+    return run_passage(system, spec, spec.variants[task.variant], spec.speeds_kmh[task.speed], stresses)
 
 
 def run_study(
@@ -306,11 +387,24 @@ def run_study(
     executor: Executor | None = None,
     progress: ProgressCallback | None = None,
     attrs: dict[str, object] | None = None,
+    recipe: SystemRecipe | None = None,
 ) -> StudyResult:
     """All passages of ``spec``; ``progress(done, total)`` is called as passages finish.
 
-    The step is checked against the RK4 stability limit before anything runs. With an executor, the
-    slowest passages (lowest speeds, the longest) are submitted first.
+    The step is checked against the RK4 stability limit before anything runs. Without an executor the
+    passages run here on ``system``. With one, each passage is a :class:`PassageTask` of a few kB:
+    ``recipe`` (:class:`SystemRecipe`; the system's own, :func:`system_recipe`, if None) and two
+    indices; each worker process builds the system, its tables and its stress model once, on its
+    first passage of the study, and keeps them (:func:`built_in_worker`). The slowest passages
+    (lowest speeds, the longest) are submitted first.
+
+    Why the recipe rides with every task rather than once per worker: a ``concurrent.futures``
+    executor has no way to address one worker (a cluster's scheduler sends any task anywhere) and
+    the executor is made before the system (no pool initializer can carry it), so every task must be
+    enough to rebuild what it needs. A recipe is the system's parameters, not its tables, so the
+    cost of shipping it with each task is that of a few kB; a worker rebuilds only on a key it has
+    not seen. ``system`` must be what ``recipe`` builds: the summaries are then the same, bit for
+    bit, with and without an executor (the same code on the same inputs).
     """
     for v in spec.variants:
         if v.r0 is not None and len(v.r0) != system.n_dof:
@@ -322,21 +416,25 @@ def run_study(
         integrators.check_rk4_step(system, spec.dt)
     elif spec.integrator == "modal":
         integrators.check_modal_step(system, spec.dt)
-    stresses = None if spec.stresses is None else system_stress_model(system, spec.stresses)
     tasks = spec.tasks
     total = len(tasks)
     results: list[PassageResult | None] = [None] * total
+    stresses = None
     if executor is None:
-        for n, task in enumerate(tasks):
-            results[n] = _run_task(system, spec, stresses, task)
+        stresses = None if spec.stresses is None else system_stress_model(system, spec.stresses)
+        for n, (i, k) in enumerate(tasks):
+            results[n] = run_passage(system, spec, spec.variants[i], spec.speeds_kmh[k], stresses)
             if progress:
                 progress(n + 1, total)
     else:
-        order = sorted(range(total), key=lambda n: spec.speeds_kmh[tasks[n][1]])
-        futures = {executor.submit(_run_task, system, spec, stresses, tasks[n]): n for n in order}
         from concurrent.futures import as_completed
 
+        recipe = recipe or system_recipe(system)
+        order = sorted(range(total), key=lambda n: spec.speeds_kmh[tasks[n][1]])
+        futures = {executor.submit(_run_task, PassageTask(recipe, spec, *tasks[n])): n for n in order}
         try:
+            # The result's own stress model, built while the workers integrate.
+            stresses = None if spec.stresses is None else system_stress_model(system, spec.stresses)
             for done, fut in enumerate(as_completed(futures), start=1):
                 results[futures[fut]] = fut.result()
                 if progress:
@@ -370,10 +468,45 @@ def quasi_static_w_max(system: CoupledSystem, speed: float, dt: float) -> float:
     return float(quasi_static_passage(system, speed, dt).w_mid.max())
 
 
+_PASSAGE_MODULES = (
+    "pavedyn.study",
+    "pavedyn.integrators.passage",
+    "pavedyn.integrators.modal",
+    "pavedyn.stresses",
+    "pavedyn.quasistatic",
+    "pavedyn.fields",
+)
+"""The modules a passage imports (numba, scipy), which a fork server imports once for its workers."""
+
+START_METHODS = ("fork", "forkserver", "spawn")
+"""The start methods of :func:`process_executor` (:mod:`multiprocessing`'s)."""
+
+
+def default_start_method() -> str:
+    """The start method of :func:`process_executor` when none is given: ``$PAVEDYN_START_METHOD`` if
+    set, else ``"forkserver"`` where the platform has it (Linux, the BSDs), else ``"spawn"`` (macOS,
+    where a fork is unsafe once system libraries have started threads, and Windows). ``"fork"`` is
+    never the default: the parent has threads by then (the progress bar's, numba's and BLAS's pools),
+    and a fork copies their locks in whatever state they are (Python 3.12 warns of it, 3.14 no
+    longer forks by default)."""
+    import multiprocessing
+
+    chosen = os.environ.get("PAVEDYN_START_METHOD")
+    if chosen is not None:
+        if chosen not in START_METHODS or chosen not in multiprocessing.get_all_start_methods():
+            available = [m for m in START_METHODS if m in multiprocessing.get_all_start_methods()]
+            raise InputError(f"PAVEDYN_START_METHOD = {chosen!r}: must be one of {available}")
+        return chosen
+    if sys.platform != "darwin" and "forkserver" in multiprocessing.get_all_start_methods():
+        return "forkserver"
+    return "spawn"
+
+
 @contextmanager
-def process_executor(jobs: int) -> Iterator[Executor | None]:
-    """Passages in ``jobs`` worker processes (None for ``jobs`` ≤ 1: in this process). Any
-    ``concurrent.futures``-style executor serves :func:`run_study` the same way.
+def process_executor(jobs: int, start_method: str | None = None) -> Iterator[Executor | None]:
+    """Passages in ``jobs`` worker processes (None for ``jobs`` ≤ 1: in this process), started by
+    ``start_method`` (``"fork"``, ``"forkserver"`` or ``"spawn"``; :func:`default_start_method` if
+    None). Any ``concurrent.futures``-style executor serves :func:`run_study` the same way.
 
     The workers ignore SIGINT (Ctrl-C reaches the whole process group: the parent handles it) and are
     terminated, not waited for, when the block ends with an exception, an interrupt included.
@@ -383,23 +516,74 @@ def process_executor(jobs: int) -> Iterator[Executor | None]:
         return
     import multiprocessing
 
-    ex = ProcessPoolExecutor(
-        max_workers=jobs, mp_context=multiprocessing.get_context("fork"), initializer=_worker_signals
-    )
+    method = default_start_method() if start_method is None else start_method
+    if method not in START_METHODS:
+        raise InputError(f"start_method = {method!r}: must be one of {list(START_METHODS)}")
+    context = multiprocessing.get_context(method)
+    if method == "forkserver":
+        # The server imports what a passage needs once (a missing module is skipped); each worker is
+        # a fork of it, without the parent's threads.
+        context.set_forkserver_preload(list(_PASSAGE_MODULES))
+    ex = ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_worker_signals)
     try:
-        # Start the workers with SIGINT blocked: a fork copies the parent's handler, which would raise
-        # in a worker (and print its traceback) before the worker's initializer has set it aside.
-        blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
-        try:
-            ex.submit(int).result()
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
+        with _signals_deferred():
+            _start_workers(ex, jobs)
         yield ex
     except BaseException:
         _terminate_workers(ex)
         ex.shutdown(wait=True, cancel_futures=True)
         raise
     ex.shutdown(wait=True)
+
+
+@contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM held back while worker processes start, and delivered after.
+
+    A worker (and the fork server) is created with both blocked, a mask it inherits and its
+    initializer lifts: a fork copies the parent's handler, and a new interpreter installs Python's
+    own, either of which would raise in a worker (and print its traceback) before the initializer
+    has set it aside. The parent itself must not stop while a worker it has created still reads its
+    queues at start-up (that worker would fail on queues the parent has removed, and say so): in the
+    main thread, a handler records the signal, which is raised again at the end (a mask alone would
+    not do, as other threads, BLAS's, may take the signal). The wait is about 1 s for a new fork
+    server or spawned interpreters, milliseconds for a fork.
+    """
+    received: list[int] = []
+    signals = (signal.SIGINT, signal.SIGTERM)
+    previous = {}
+    if threading.current_thread() is threading.main_thread():
+        previous = {s: signal.signal(s, lambda signum, _: received.append(signum)) for s in signals}
+    blocked = signal.pthread_sigmask(signal.SIG_BLOCK, set(signals))
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)  # runs the handlers of pending signals
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        if received:
+            signal.raise_signal(received[0])
+
+
+WORKER_START_TIMEOUT = 300.0
+"""Longest wait for the workers of :func:`process_executor` to start [s]."""
+
+
+def _start_workers(ex: ProcessPoolExecutor, jobs: int) -> None:
+    """Return once each of the ``jobs`` workers has run a task (its initializer first). A pool that
+    does not fork creates a worker per submission while none is idle; short tasks, submitted until
+    every worker has answered, keep the fast ones busy while the others start."""
+    answered: set[int] = set()
+    deadline = time.monotonic() + WORKER_START_TIMEOUT
+    while len(answered) < jobs:
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"{jobs - len(answered)} of {jobs} worker processes did not start")
+        answered |= {f.result() for f in [ex.submit(_worker_pid, 0.05) for _ in range(jobs)]}
+
+
+def _worker_pid(wait: float) -> int:
+    time.sleep(wait)
+    return os.getpid()
 
 
 def _worker_signals() -> None:
@@ -424,11 +608,17 @@ def speeds_range(start: float, stop: float, step: float) -> tuple[float, ...]:
 
 __all__: Sequence[str] = (
     "KMH",
+    "START_METHODS",
+    "PassageTask",
     "ProgressCallback",
     "StudySpec",
+    "SystemRecipe",
     "Variant",
+    "default_start_method",
+    "process_executor",
     "run_passage",
     "run_study",
     "speeds_range",
+    "system_recipe",
     "system_stress_model",
 )

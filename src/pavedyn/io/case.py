@@ -639,7 +639,7 @@ class Case:
     ) -> StudyResult:
         """Run the study: every passage over speeds × variants (optionally through a
         ``concurrent.futures``-style executor); raises ``NumericalBlowUpError`` if one diverges."""
-        from pavedyn.study import run_study
+        from pavedyn.study import SystemRecipe, run_study
 
         spec = self.study()
         return run_study(
@@ -647,6 +647,7 @@ class Case:
             spec,
             executor=executor,
             progress=progress,
+            recipe=SystemRecipe.of(Case.system, self),  # workers rebuild the system from the case
             attrs={
                 "case": self.name,
                 "integrator": spec.integrator,
