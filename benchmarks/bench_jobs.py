@@ -13,6 +13,7 @@ wall times, the speed-up, the time of the warm-up and whether the summaries are 
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import time
 from concurrent.futures import ProcessPoolExecutor
 
@@ -20,6 +21,7 @@ import numpy as np
 import paper_case
 
 import pavedyn
+import pavedyn.study
 
 
 def _case(modes: int) -> pavedyn.Case:
@@ -38,8 +40,17 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--modes", type=int, default=25)
     ap.add_argument("--quick", action="store_true", help="3×3 modes, two speeds (the tests run this)")
+    ap.add_argument(
+        "--start-method",
+        choices=("fork", "forkserver", "spawn"),
+        default=None,
+        help="the pool's start method [default: pavedyn's, pavedyn.study.default_start_method]",
+    )
     args = ap.parse_args()
+    default = getattr(pavedyn.study, "default_start_method", lambda: "fork")  # "fork" before issue 11
+    method = args.start_method or default()
     print("machine:", paper_case.machine())
+    print("start method:", method)
     case = _case(args.modes)
     if args.quick:
         args.modes = 3
@@ -52,7 +63,8 @@ def main() -> None:
     print(f"jobs 1: {t1:6.2f} s wall ({len(serial)} passages)")
 
     s0 = time.perf_counter()
-    with ProcessPoolExecutor(args.jobs, initializer=_warm, initargs=(args.modes,)) as pool:
+    context = multiprocessing.get_context(method)
+    with ProcessPoolExecutor(args.jobs, context, initializer=_warm, initargs=(args.modes,)) as pool:
         # Wait until every worker has run its initializer (the pool starts them lazily).
         list(pool.map(time.sleep, [0.0] * args.jobs))
         list(pool.map(time.sleep, [0.2] * args.jobs))

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pavedyn import integrators
-from pavedyn.errors import InputError, NumericalBlowUpError
+from pavedyn.errors import ComputationError, InputError, NumericalBlowUpError
 from pavedyn.results import PassageResult, StudyResult
 from pavedyn.text import plural
 
@@ -486,8 +486,8 @@ def default_start_method() -> str:
     """The start method of :func:`process_executor` when none is given: ``$PAVEDYN_START_METHOD`` if
     set, else ``"forkserver"`` where the platform has it (Linux, the BSDs), else ``"spawn"`` (macOS,
     where a fork is unsafe once system libraries have started threads, and Windows). ``"fork"`` is
-    never the default: the parent has threads by then (the progress bar's, numba's and BLAS's pools),
-    and a fork copies their locks in whatever state they are (Python 3.12 warns of it, 3.14 no
+    never the default: the parent has threads by then (the progress bar's, BLAS's pool), and a fork
+    copies their locks in whatever state they are (Python 3.12 warns of it, 3.14 no
     longer forks by default)."""
     import multiprocessing
 
@@ -552,7 +552,8 @@ def _signals_deferred() -> Iterator[None]:
     received: list[int] = []
     signals = (signal.SIGINT, signal.SIGTERM)
     previous = {}
-    if threading.current_thread() is threading.main_thread():
+    # Only the main thread sets handlers; one set outside Python (getsignal gives None) is left alone.
+    if threading.current_thread() is threading.main_thread() and None not in map(signal.getsignal, signals):
         previous = {s: signal.signal(s, lambda signum, _: received.append(signum)) for s in signals}
     blocked = signal.pthread_sigmask(signal.SIG_BLOCK, set(signals))
     try:
@@ -577,7 +578,10 @@ def _start_workers(ex: ProcessPoolExecutor, jobs: int) -> None:
     deadline = time.monotonic() + WORKER_START_TIMEOUT
     while len(answered) < jobs:
         if time.monotonic() > deadline:
-            raise RuntimeError(f"{jobs - len(answered)} of {jobs} worker processes did not start")
+            raise ComputationError(
+                f"{jobs - len(answered)} of {jobs} worker processes did not start within "
+                f"{WORKER_START_TIMEOUT:g} s"
+            )
         answered |= {f.result() for f in [ex.submit(_worker_pid, 0.05) for _ in range(jobs)]}
 
 
