@@ -114,6 +114,11 @@ class Case:
     resolved: dict[str, Any]
     model: CaseModel
 
+    def __getstate__(self) -> dict[str, Any]:
+        # What it has built stays behind: a case is shipped to worker processes as a recipe of a few kB
+        # (pavedyn.study.SystemRecipe), and each builds its system again, once.
+        return {k: v for k, v in self.__dict__.items() if k in ("name", "resolved", "model")}
+
     @cached_property
     def built(self) -> Built:
         """The system, the study and the checked step, built once (:func:`pavedyn.io.build.build`)."""
@@ -197,7 +202,7 @@ class Case:
     ) -> StudyResult:
         """Run the study: every passage over speeds × variants (optionally through a
         ``concurrent.futures``-style executor); raises ``NumericalBlowUpError`` if one diverges."""
-        from pavedyn.study import run_study
+        from pavedyn.study import SystemRecipe, run_study
 
         spec = self.study()
         return run_study(
@@ -206,6 +211,7 @@ class Case:
             step_checked=True,  # by the builder, when this case was validated
             executor=executor,
             progress=progress,
+            recipe=SystemRecipe.of(Case.system, self),  # workers rebuild the system from the case
             attrs={
                 "case": self.name,
                 "integrator": spec.integrator,
