@@ -70,7 +70,7 @@ class SlabArrays(NamedTuple):
     """The slab's modal data as the kernels take it (state layout: q row-major (M, N)).
 
     Sine basis: ``kx`` (M,) the x wave numbers, harmonics kx[m] = (m+1)·kx[0] [1/m]; ``Yc``
-    (n_axles, N) = Y_n at each axle's wheel path(s) [-]; ``omega2`` ω² (M, N) [1/s²]; ``inv_mass``
+    (n_axles, N) = Y_n at each axle's wheel paths [-]; ``omega2`` ω² (M, N) [1/s²]; ``inv_mass``
     1/modal mass (M, N) [1/kg]; ``damp`` 2·ω_b (M, N) [1/s]; ``phi_tab``, ``dphi_tab`` empty (0, 0).
 
     Tabulated (general) basis of M = n_modes shapes φ_k(x, y) along the wheel path, N = 1: ``kx`` =
