@@ -239,3 +239,24 @@ def test_progress_bar_only_on_a_terminal(monkeypatch: pytest.MonkeyPatch) -> Non
     with _progress(4, quiet=False) as p:
         assert p is not None
         p(2, 4)
+
+
+def test_an_error_after_a_signal_is_an_interruption(
+    tiny: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A SIGINT whose KeyboardInterrupt is raised inside compiled code can come out as another
+    exception (numba's dispatcher: "SystemError: ... returned a result with an exception set", seen in
+    tests/test_interrupt.py under load): once a signal was received, the run ends as interrupted, 130."""
+    import signal as signals
+
+    from pavedyn import cli, integrators
+
+    def interrupted_inside(*args, **kwargs):  # type: ignore[no-untyped-def]
+        cli._interrupts.received = signals.SIGINT  # what the handler records
+        raise SystemError("CPUDispatcher(...) returned a result with an exception set")
+
+    monkeypatch.setattr(integrators, "integrate_rk4", interrupted_inside)
+    r = CliRunner().invoke(main, ["run", str(tiny), "--out", str(tmp_path / "out"), "-q"])
+    assert r.exit_code == 130, r.output
+    assert "interrupted" in r.stderr and "internal error" not in r.stderr
+    assert _siblings(tmp_path) == ["tiny.toml"]

@@ -106,6 +106,11 @@ def _in_main_thread() -> bool:
     return threading.current_thread() is threading.main_thread()
 
 
+def _interrupted(ctx: click.Context) -> None:
+    click.echo("interrupted: nothing was written", err=True)
+    ctx.exit(EXIT_INTERRUPTED)
+
+
 class _Group(click.Group):
     """Turns pavedyn's errors into a message and an exit code, never a traceback; records the
     arguments (run.json's command) and handles SIGINT/SIGTERM (:class:`_Interrupts`)."""
@@ -127,18 +132,22 @@ class _Group(click.Group):
                 result = super().invoke(ctx)
                 interrupts.check()
                 return result
-            except PavedynError as err:
-                click.echo(f"error: {err}", err=True)
-                ctx.exit(err.exit_code)
             except KeyboardInterrupt:
-                click.echo("interrupted: nothing was written", err=True)
-                ctx.exit(EXIT_INTERRUPTED)
-            except OSError as err:
-                click.echo(f"error: {err}", err=True)
-                ctx.exit(EXIT_FAILURE)
+                _interrupted(ctx)
             except (click.exceptions.Exit, click.ClickException, click.Abort):
                 raise
             except Exception as err:
+                # A signal's KeyboardInterrupt raised inside compiled code can surface as another
+                # exception (numba's dispatcher: "SystemError: ... returned a result with an exception
+                # set"): after a signal, whatever ended the command, it was interrupted.
+                if interrupts.received is not None:
+                    _interrupted(ctx)
+                if isinstance(err, PavedynError):
+                    click.echo(f"error: {err}", err=True)
+                    ctx.exit(err.exit_code)
+                if isinstance(err, OSError):
+                    click.echo(f"error: {err}", err=True)
+                    ctx.exit(EXIT_FAILURE)
                 if os.environ.get("PAVEDYN_DEBUG"):
                     raise
                 click.echo(
