@@ -389,17 +389,19 @@ def run_study(
     attrs: dict[str, object] | None = None,
     recipe: SystemRecipe | None = None,
     step_checked: bool = False,
+    static_reference: bool = True,
 ) -> StudyResult:
     """All passages of ``spec``; ``progress(done, total)`` is called as passages finish.
 
     The step is checked against the RK4 stability limit before anything runs, unless ``step_checked``
-    says the caller has done so for this system and step (``Case.run``: the case's builder). Without an
-    executor the
-    passages run here on ``system``. With one, each passage is a :class:`PassageTask` of a few kB:
-    ``recipe`` (:class:`SystemRecipe`; the system's own, :func:`system_recipe`, if None) and two
-    indices; each worker process builds the system, its tables and its stress model once, on its
-    first passage of the study, and keeps them (:func:`built_in_worker`). The slowest passages
-    (lowest speeds, the longest) are submitted first.
+    says the caller has done so for this system and step (``Case.run``: the case's builder). With
+    ``static_reference`` the result carries the quasi-static w max (``w_static_max_mm``, one more,
+    quasi-static passage), the figures' reference; a calibration, which draws none, leaves it out.
+    Without an executor the passages run here on ``system``. With one, each passage is a
+    :class:`PassageTask` of a few kB: ``recipe`` (:class:`SystemRecipe`; the system's own,
+    :func:`system_recipe`, if None) and two indices; each worker process builds the system, its
+    tables and its stress model once, on its first passage of the study, and keeps them
+    (:func:`built_in_worker`). The slowest passages (lowest speeds, the longest) are submitted first.
 
     Why the recipe rides with every task rather than once per worker: a ``concurrent.futures``
     executor has no way to address one worker (a cluster's scheduler sends any task anywhere) and
@@ -457,7 +459,11 @@ def run_study(
         basis=system.basis,
         stress_model=stresses,
         modal_states=spec.modal_states,
-        w_static_max_mm=quasi_static_w_max(system, max(spec.speeds_kmh) * KMH, spec.dt) * 1e3,
+        w_static_max_mm=(
+            quasi_static_w_max(system, max(spec.speeds_kmh) * KMH, spec.dt) * 1e3
+            if static_reference
+            else None
+        ),
     )
 
 

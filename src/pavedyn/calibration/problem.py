@@ -260,7 +260,7 @@ class Problem:
                 import dataclasses
 
                 spec = dataclasses.replace(spec, dt=0.5 * limit)
-        return run_study(system, spec)
+        return run_study(system, spec, static_reference=False)  # only the summary is fitted
 
     def evaluate(self, z: NDArray[np.float64]) -> Evaluation:
         """Residuals at unit coordinates z (never raises for a diverging trial point)."""
