@@ -493,11 +493,15 @@ START_METHODS = ("fork", "forkserver", "spawn")
 
 def default_start_method() -> str:
     """The start method of :func:`process_executor` when none is given: ``$PAVEDYN_START_METHOD`` if
-    set, else ``"forkserver"`` where the platform has it (Linux, the BSDs), else ``"spawn"`` (macOS,
-    where a fork is unsafe once system libraries have started threads, and Windows). ``"fork"`` is
-    never the default: the parent has threads by then (the progress bar's, BLAS's pool), and a fork
-    copies their locks in whatever state they are (Python 3.12 warns of it, 3.14 no
-    longer forks by default)."""
+    set, else ``"fork"`` on Linux and ``"spawn"`` elsewhere (macOS, where a fork is unsafe once system
+    libraries have started threads, and Windows).
+
+    ``"forkserver"`` and ``"spawn"`` give the same results and pass the interrupt tests, but a SIGINT
+    sent to the main process alone (``kill -INT``, not Ctrl-C, which reaches every process) left the
+    run hanging in about one run in three (tests/test_study_tasks.py): the pool's manager thread
+    waits for a worker killed while it sends its result. Until that is mended, Linux keeps ``fork``,
+    which never hung there; its known risk is the parent's threads (BLAS's pool, the progress bar),
+    whose locks a fork copies in whatever state they are."""
     import multiprocessing
 
     chosen = os.environ.get("PAVEDYN_START_METHOD")
@@ -506,8 +510,8 @@ def default_start_method() -> str:
             available = [m for m in START_METHODS if m in multiprocessing.get_all_start_methods()]
             raise InputError(f"PAVEDYN_START_METHOD = {chosen!r}: must be one of {available}")
         return chosen
-    if sys.platform != "darwin" and "forkserver" in multiprocessing.get_all_start_methods():
-        return "forkserver"
+    if sys.platform.startswith("linux"):
+        return "fork"
     return "spawn"
 
 
