@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
+from itertools import pairwise
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -419,6 +420,53 @@ def stress_map(
     ax.set_xlabel("x along the slab [m]")
     ax.set_ylabel("y across the slab [m]")
     ax.set_aspect("equal")
+    ax.legend(loc="upper right", fontsize="small", framealpha=0.8)
+    if title is not None:
+        ax.set_title(title)
+    return ax
+
+
+def road_stress_map(
+    x: ArrayLike,
+    y: ArrayLike,
+    sigma: ArrayLike,
+    slabs: Sequence[tuple[float, float]],
+    ly: float,
+    paths: Sequence[float] = (),
+    ax: Axes | None = None,
+    title: str | None = None,
+) -> Axes:
+    """Contours of a bottom-fibre stress field σ [Pa] (shape (nx, ny)) over a road of slabs, on the
+    road's lines x (nx,) [m] (NaN columns in the joints) × y (ny,) [m], drawn in MPa: each slab's
+    outline ``slabs`` (x_start, x_end) [m], the joints dotted as on :func:`road_space_time`, the wheel
+    paths y [m] (dashed) and the largest value marked with its slab (e.g.
+    :meth:`pavedyn.results.StudyResult.peak_stress_map` over a road: ``slab_starts_m``,
+    ``slab_ends_m``)."""
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=(10.0, 3.6), layout="constrained")
+    xs, ys = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    s = np.asarray(sigma, dtype=float) * 1e-6
+    filled = ax.contourf(xs, ys, s.T, levels=20, cmap="viridis")
+    ax.contour(xs, ys, s.T, levels=filled.levels, colors="k", linewidths=0.3, alpha=0.4)
+    ax.figure.colorbar(filled, ax=ax, shrink=0.85, label="bottom-fibre stress σ1 [MPa]")
+    for lo, hi in slabs:
+        ax.plot([lo, hi, hi, lo, lo], [0.0, 0.0, ly, ly, 0.0], color="k", lw=1.0)
+    for k, ((_, hi), (lo, _)) in enumerate(pairwise(slabs)):
+        ax.axvline(0.5 * (hi + lo), color="k", lw=0.8, ls=":", label="joint" if k == 0 else None)
+    x_end = float(slabs[-1][1]) if slabs else float(np.nanmax(xs))
+    for k, yp in enumerate(paths):
+        ax.plot([0.0, x_end], [yp, yp], color="w", ls="--", lw=1.0, label="wheel path" if k == 0 else None)
+    i, j = np.unravel_index(int(np.nanargmax(s)), s.shape)
+    on = next((n for n, (lo, hi) in enumerate(slabs, start=1) if lo <= xs[i] <= hi), 0)
+    ax.plot(
+        xs[i], ys[j], "r+", ms=10, mew=2, clip_on=False,
+        label=f"max {s[i, j]:.3f} MPa, slab {on} (x = {xs[i]:.2f} m)",
+    )  # fmt: skip
+    ax.set_xlabel("x along the road [m]")
+    ax.set_ylabel("y across [m]")
+    ax.grid(False)
     ax.legend(loc="upper right", fontsize="small", framealpha=0.8)
     if title is not None:
         ax.set_title(title)

@@ -24,11 +24,11 @@ if TYPE_CHECKING:
     import xarray as xr
 
     from pavedyn.coupling import Schedule
-    from pavedyn.fields import PassageStates
+    from pavedyn.fields import PassageStates, RoadGrid
     from pavedyn.integrators.passage import RawPassage
     from pavedyn.road_outputs import RoadPassage
     from pavedyn.slab.protocol import ModalBasis
-    from pavedyn.stresses import StressModel
+    from pavedyn.stresses import RoadStressModel, StressModel
 
 
 def summarise(raw: RawPassage, G: NDArray[np.float64], axle_ids: Sequence[int]) -> dict[str, float]:
@@ -239,8 +239,8 @@ class StudyResult:
         G: static axle loads [N].
         attrs: metadata (case name, integrator, time step, …) carried into exported data.
         basis: the slab's modal basis (the fields' modal sums, the modes' labels); None if unknown.
-        stress_model: the stress model of the passages (:func:`pavedyn.stresses.stress_model`), None
-            without stresses.
+        stress_model: the stress model of the passages (:func:`pavedyn.stresses.stress_model`; over a
+            road of slabs :func:`pavedyn.stresses.road_stress_model`), None without stresses.
         modal_states: the modal states q go into :meth:`to_xarray` (``[output] modal_states``).
         w_static_max_mm: the largest mid-slab deflection of the quasi-static passage [mm] (inertia
             ignored; the same at every speed): the figures' static reference; None if unknown.
@@ -253,7 +253,7 @@ class StudyResult:
     G: tuple[float, ...]
     attrs: dict[str, Any] = field(default_factory=dict)
     basis: ModalBasis | None = field(default=None, repr=False)
-    stress_model: StressModel | None = field(default=None, repr=False)
+    stress_model: StressModel | RoadStressModel | None = field(default=None, repr=False)
     modal_states: bool = False
     w_static_max_mm: float | None = None
     probes: tuple[tuple[float, float], ...] = ()
@@ -479,32 +479,61 @@ class StudyResult:
                 dynamic remainder in the basis plus the static stress of the tyre patches from the
                 reference model, as for ``sigma_max_MPa`` (:mod:`pavedyn.stresses`; needs stresses).
             grid: (nx, ny) equally spaced points over the slab, edges included; None for 5 cm at most.
+                Over a road of slabs, nx points along each slab.
 
         Returns a DataArray over (x, y) [m] with attributes ``units``, ``t_s`` and ``x_axles_m``, the axle
         positions [m]. Needs the passage's modal states: ``[output] stresses`` or ``modal_states``.
+
+        Over a road of slabs (docs/road.md, "Fields and the stress map") x is the road's coordinate,
+        from the first slab's leading edge: each slab's own lines (its edges included), and between two
+        slabs one line at the middle of the joint's opening whose values are NaN (the gap: plotted, it
+        leaves the joint blank); the coordinate ``slab`` along x numbers each line's slab from 1 (0 at a
+        joint), and the attributes ``slab_starts_m``, ``slab_ends_m`` and ``joints_m`` (each joint's
+        middle) give the road's layout. Each slab's values are its own model's: its own modal
+        coordinates, and for σ its own stress model with the joints' terms
+        (:func:`pavedyn.stresses.road_slab_terms`, the split ``sigma_max_MPa_s<s>`` is taken from).
         """
         import xarray as xr
 
-        from pavedyn.fields import deflection_field, field_grid, stress_field
+        from pavedyn.fields import deflection_field, field_grid, road_grid, stress_field
+        from pavedyn.slab.road import RoadBasis
+        from pavedyn.stresses import RoadStressModel
 
         if quantity not in ("w", "sigma"):
             raise ValueError(f"quantity must be 'w' or 'sigma', got {quantity!r}")
         states = self._states(variant, speed_kmh)
-        assert self.basis is not None
-        xg, yg = field_grid(self.basis.plate, grid)
+        basis = self.basis
+        assert basis is not None
+        road = road_grid(basis.road, grid) if isinstance(basis, RoadBasis) else None
+        xg, yg = (road.x, road.y) if road is not None else field_grid(basis.plate, grid)
         i = states.nearest(t)
         if quantity == "w":
-            values = deflection_field(self.basis, states.q[i], xg, yg)
+            if isinstance(basis, RoadBasis) and road is not None:
+                from pavedyn.fields import road_deflection_field
+
+                values = road_deflection_field(basis, states.q[i], road)
+            else:
+                values = deflection_field(basis, states.q[i], xg, yg)
             attrs: dict[str, Any] = {"units": "m", "long_name": "deflection, downwards positive"}
         else:
-            if self.stress_model is None or states.q_static is None:
+            model = self.stress_model
+            if model is None or states.q_static is None:
                 raise ValueError(
                     "quantity 'sigma' needs the stresses: run the case with [output] stresses = true"
                 )
-            q_rem = states.q[i] - states.q_static[i]
-            values = stress_field(self.stress_model, q_rem, states.P[i], states.x[i], xg, yg)
+            if isinstance(model, RoadStressModel) and road is not None:
+                from pavedyn.fields import road_stress_field
+
+                q, q_static = states.q[i], states.q_static[i]
+                values = road_stress_field(model, q, q_static, states.P[i], states.x[i], road)
+            else:
+                assert not isinstance(model, RoadStressModel)
+                q_rem = states.q[i] - states.q_static[i]
+                values = stress_field(model, q_rem, states.P[i], states.x[i], xg, yg)
             attrs = {"units": "Pa", "long_name": "largest principal bottom-fibre stress, tension positive"}
         attrs |= {"t_s": float(states.t[i]), "x_axles_m": [float(v) for v in states.x[i]]}
+        if road is not None:
+            return _road_array(xr, values, road, attrs)
         return _field_array(xr, values, xg, yg, attrs)
 
     def peak_stress_map(
@@ -519,10 +548,17 @@ class StudyResult:
         grid's resolution (tests/test_fields.py). A DataArray over (x, y) [m] with attributes
         ``variant``, ``speed_kmh``, ``paths_m`` (wheel paths y), ``lx_m``, ``ly_m``; the coordinate-
         aligned variable ``t_peak`` [s] gives when each point has its peak.
+
+        Over a road of slabs the lines are those of :meth:`field` over a road (nx along each slab, a NaN
+        line in each joint, the coordinate ``slab``; ``lx_m`` the road's length, the attributes
+        ``slab_starts_m``, ``slab_ends_m``, ``joints_m``): the map's maximum over slab s is
+        ``sigma_max_MPa_s<s>`` of the passage to the grid's resolution, the whole map's their largest,
+        ``sigma_max_MPa`` (tests/test_s9_road_fields.py).
         """
         import xarray as xr
 
         from pavedyn.fields import map_grid, peak_stress_map
+        from pavedyn.stresses import RoadStressModel
 
         model = self.stress_model
         if model is None:
@@ -531,19 +567,27 @@ class StudyResult:
             best = max(self.passages, key=lambda p: p.summary.get("sigma_max_MPa", -np.inf))
             variant, speed_kmh = best.variant, best.speed_kmh
         states = self._states(variant, speed_kmh)
-        plate = model.basis.plate
-        xg, yg = map_grid(plate, model.paths, grid)
-        peak, when = peak_stress_map(model, states, xg, yg)
-        attrs = {
+        attrs: dict[str, Any] = {
             "units": "Pa",
             "long_name": "largest principal bottom-fibre stress over the passage, tension positive",
             "variant": variant,
             "speed_kmh": float(speed_kmh),
-            "paths_m": list(model.paths),
-            "lx_m": plate.lx,
-            "ly_m": plate.ly,
         }
-        out = _field_array(xr, peak, xg, yg, attrs)
+        if isinstance(model, RoadStressModel):
+            from pavedyn.fields import road_grid, road_peak_stress_map
+
+            road = model.basis.road
+            paths = model.slabs[0].paths
+            lines = road_grid(road, grid, paths)
+            peak, when = road_peak_stress_map(model, states, lines)
+            attrs |= {"paths_m": list(paths), "lx_m": road.length, "ly_m": road.width}
+            out = _road_array(xr, peak, lines, attrs)
+        else:
+            plate = model.basis.plate
+            xg, yg = map_grid(plate, model.paths, grid)
+            peak, when = peak_stress_map(model, states, xg, yg)
+            attrs |= {"paths_m": list(model.paths), "lx_m": plate.lx, "ly_m": plate.ly}
+            out = _field_array(xr, peak, xg, yg, attrs)
         out.coords["t_peak"] = (("x", "y"), when, {"units": "s", "long_name": "time of the peak"})
         return out
 
@@ -561,3 +605,17 @@ def _field_array(
         coords={"x": ("x", xg, {"units": "m"}), "y": ("y", yg, {"units": "m"})},
         attrs=attrs,
     )
+
+
+def _road_array(xr: Any, values: NDArray[np.float64], grid: RoadGrid, attrs: dict[str, Any]) -> xr.DataArray:
+    """A field over a road (:class:`~pavedyn.fields.RoadGrid`): over (x, y) [m], the coordinate ``slab``
+    along x (from 1, 0 at a joint's NaN line) and the road's layout in the attributes."""
+    ends = [float(x0 + xl[-1]) for x0, xl in zip(grid.starts, grid.local, strict=True)]
+    layout = {
+        "slab_starts_m": [float(x0) for x0 in grid.starts],
+        "slab_ends_m": ends,
+        "joints_m": [0.5 * (lo + hi) for lo, hi in grid.gaps],
+    }
+    out = _field_array(xr, values, grid.x, grid.y, attrs | layout)
+    out.coords["slab"] = ("x", grid.slab, {"long_name": "slab, from 1 along x; 0 in a joint"})
+    return out

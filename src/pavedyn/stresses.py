@@ -27,7 +27,7 @@ and the peak-stress map of :mod:`pavedyn.fields`); :func:`probe_stresses` the on
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING
@@ -418,7 +418,8 @@ class _Extra:
     z: FloatArray
     fields: FloatArray
 
-    def coefficients(self, i: int) -> FloatArray:
+    def coefficients(self, i: int | slice) -> FloatArray:
+        """−Σ_a z_a·fields_a at stored instant i, (M, N) [m]; at the instants of a slice, (n, M, N)."""
         return -np.tensordot(self.z[i], self.fields, axes=1)
 
 
@@ -590,6 +591,61 @@ def _along(model: StressModel, table: FloatArray, x: FloatArray) -> FloatArray:
     return (1.0 - w) * table[:, i0] + w * table[:, i0 + 1]
 
 
+@dataclass(frozen=True)
+class RoadSlabTerms:
+    """Slab s's share of a road's stored states: what the one-slab decomposition takes on that slab
+    (:class:`RoadStressModel`), from :func:`road_slab_terms`.
+
+    Attributes:
+        slab: the slab's index s (from 0).
+        model: the slab's own :class:`StressModel`.
+        x0: the slab's leading edge x_s in road coordinates [m].
+        p_rem: the dynamic remainder in the slab's own modal coordinates, V_s·(q − q_static), (n_t, n_s).
+        x: the axle positions in the slab's coordinates, x − x_s [m], (n_t, n_axles).
+        extra: the joints' reference terms on the slab (moments under the axles and at its probes, and
+            their reference coefficients at a stored instant).
+    """
+
+    slab: int
+    model: StressModel
+    x0: float
+    p_rem: FloatArray
+    x: FloatArray
+    extra: _Extra
+
+
+def road_slab_terms(
+    model: RoadStressModel, q: FloatArray, P: FloatArray, x: FloatArray, q_static: FloatArray
+) -> Iterator[RoadSlabTerms]:
+    """Each slab's :class:`RoadSlabTerms` of stored states over a road, slab by slab (one at a time:
+    the remainder's slab coordinates take n_t × n_s values each): the one place the road's states are
+    split into its slabs' for stresses (:func:`road_passage_stresses`; the fields and the peak-stress
+    map of :mod:`pavedyn.fields`). Arguments as :func:`road_passage_stresses`'s."""
+    basis, road = model.basis, model.basis.road
+    n_t = np.shape(q)[0]
+    q = np.asarray(q, dtype=float).reshape(n_t, -1)
+    rem = q - np.asarray(q_static, dtype=float).reshape(n_t, -1)
+    P, x = np.asarray(P, dtype=float), np.asarray(x, dtype=float)
+    # z = S⁻¹·d, d the isolated references' relative face deflections at the springs.
+    d = np.zeros((n_t, model.capacitance_inv.shape[0]))
+    for s, (sm, sj) in enumerate(zip(model.slabs, model.joints, strict=True)):
+        if sj.springs.size:
+            assert sm.at_points_w is not None
+            d[:, sj.springs] += sj.sign * sm.reference_moments(sm.at_points_w, P, x - road.starts[s])
+    z = d @ model.capacitance_inv
+    for s, (sm, sj) in enumerate(zip(model.slabs, model.joints, strict=True)):
+        x0 = road.starts[s]
+        xl = x - x0
+        V = basis.vectors[basis.offsets[s] : basis.offsets[s + 1]]
+        zs = z[:, sj.springs]
+        under = np.zeros((n_t, *sm.under.shape[2:]))
+        for l in range(x.shape[1]):  # noqa: E741
+            for k, y in enumerate(sm.paths_of(l)):
+                under[:, l, k] = -np.einsum("ta,atc->tc", zs, _along(sm, sj.along[float(y)], xl[:, l]))
+        probes = -np.einsum("ta,apc->tpc", zs, sj.at_probes) if sm.probes else None
+        yield RoadSlabTerms(s, sm, x0, rem @ V.T, xl, _Extra(under, probes, zs, sj.fields))
+
+
 def road_passage_stresses(
     model: RoadStressModel, q: FloatArray, P: FloatArray, x: FloatArray, q_static: FloatArray
 ) -> tuple[dict[str, float], FloatArray]:
@@ -605,38 +661,19 @@ def road_passage_stresses(
             (:func:`pavedyn.quasistatic.static_modal_response`).
 
     Returns per slab s (from 1) ``sigma_max_MPa_s<s>`` (the largest bottom-fibre principal stress over
-    slab s and the passage, :func:`passage_stresses` on the slab with the joints' reference terms),
-    ``x_sigma_max_m_s<s>`` (road coordinates), ``y_sigma_max_m_s<s>``; the road's ``sigma_max_MPa`` (the
-    largest of the slabs'), ``x_sigma_max_m``, ``y_sigma_max_m``; per probe ``sigma_max_MPa_p<i>``.
+    slab s and the passage, :func:`passage_stresses` on the slab with the joints' reference terms,
+    :func:`road_slab_terms`), ``x_sigma_max_m_s<s>`` (road coordinates), ``y_sigma_max_m_s<s>``; the
+    road's ``sigma_max_MPa`` (the largest of the slabs'), ``x_sigma_max_m``, ``y_sigma_max_m``; per probe
+    ``sigma_max_MPa_p<i>``.
     """
-    basis, road = model.basis, model.basis.road
     n_t = np.shape(q)[0]
-    q = np.asarray(q, dtype=float).reshape(n_t, -1)
-    rem = q - np.asarray(q_static, dtype=float).reshape(n_t, -1)
     P, x = np.asarray(P, dtype=float), np.asarray(x, dtype=float)
-    # z = S⁻¹·d, d the isolated references' relative face deflections at the springs.
-    d = np.zeros((n_t, model.capacitance_inv.shape[0]))
-    for s, (sm, sj) in enumerate(zip(model.slabs, model.joints, strict=True)):
-        if sj.springs.size:
-            assert sm.at_points_w is not None
-            d[:, sj.springs] += sj.sign * sm.reference_moments(sm.at_points_w, P, x - road.starts[s])
-    z = d @ model.capacitance_inv
     out: dict[str, float] = {}
     sigma = np.zeros((n_t, len(model.probes)))
     best = 0
-    for s, (sm, sj) in enumerate(zip(model.slabs, model.joints, strict=True)):
-        x0 = road.starts[s]
-        xl = x - x0
-        V = basis.vectors[basis.offsets[s] : basis.offsets[s + 1]]
-        zs = z[:, sj.springs]
-        under = np.zeros((n_t, *sm.under.shape[2:]))
-        for l in range(x.shape[1]):  # noqa: E741
-            for k, y in enumerate(sm.paths_of(l)):
-                under[:, l, k] = -np.einsum("ta,atc->tc", zs, _along(sm, sj.along[float(y)], xl[:, l]))
-        probes = -np.einsum("ta,apc->tpc", zs, sj.at_probes) if sm.probes else None
-        extra = _Extra(under, probes, zs, sj.fields)
-        p_rem = rem @ V.T
-        values = passage_stresses(sm, p_rem, P, xl, np.zeros_like(p_rem), extra)
+    for terms in road_slab_terms(model, q, P, x, q_static):
+        s, sm, x0, xl, p_rem = terms.slab, terms.model, terms.x0, terms.x, terms.p_rem
+        values = passage_stresses(sm, p_rem, P, xl, np.zeros_like(p_rem), terms.extra)
         out[f"sigma_max_MPa_s{s + 1}"] = values["sigma_max_MPa"]
         out[f"x_sigma_max_m_s{s + 1}"] = values["x_sigma_max_m"] + x0
         out[f"y_sigma_max_m_s{s + 1}"] = values["y_sigma_max_m"]
@@ -644,7 +681,7 @@ def road_passage_stresses(
             best = s
         mine = [k for k, on in enumerate(model.probe_slab) if on == s]
         if mine:
-            at = probe_stresses(sm, p_rem, P, xl, probes)
+            at = probe_stresses(sm, p_rem, P, xl, terms.extra.probes)
             for k in mine:
                 sigma[:, k] = at[:, model.probe_index[k]]
     out["sigma_max_MPa"] = out[f"sigma_max_MPa_s{best + 1}"]

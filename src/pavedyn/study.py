@@ -610,8 +610,6 @@ def run_study(
                 for f in futures:
                     f.cancel()
             raise
-    from pavedyn.slab.road import RoadBasis
-
     vehicle = system.vehicle
     return StudyResult(
         passages=tuple(r for r in results if r is not None),
@@ -620,8 +618,7 @@ def run_study(
         G=tuple(float(g) for g in vehicle.G),
         attrs=dict(attrs or {}),
         basis=system.basis,
-        # The stress fields and maps (pavedyn.fields) are one slab's: not drawn over a road.
-        stress_model=None if isinstance(system.basis, RoadBasis) else stresses,  # type: ignore[arg-type]
+        stress_model=stresses,
         modal_states=spec.modal_states,
         probes=spec.probes,
         w_static_max_mm=(

@@ -425,13 +425,16 @@ def _lap(phases: dict[str, float], name: str, since: float) -> float:
 def write_stress_map(result: StudyResult, folder: Path) -> tuple[str, str, bytes]:
     """The peak bottom-fibre stress map of the passage with the largest ``sigma_max_MPa``
     (:meth:`StudyResult.peak_stress_map`) as ``stress_map_<variant>_<speed>kmh``, PNG and SVG: (caption,
-    path of the PNG in the output directory, its bytes), as :func:`write_figures` gives each figure."""
+    path of the PNG in the output directory, its bytes), as :func:`write_figures` gives each figure.
+    Over a road of slabs, the road's map (:func:`pavedyn.plotting.road_stress_map`)."""
     from matplotlib.figure import Figure
 
     from pavedyn import plotting
 
     peak = result.peak_stress_map()
     v, at = peak.attrs["variant"], peak.attrs["speed_kmh"]
+    if "slab_starts_m" in peak.attrs:  # over a road of slabs
+        return _road_stress_map(peak, folder)
     fig = Figure(figsize=(8.0, 4.4), layout="constrained")  # no pyplot: nothing registered to close
     plotting.stress_map(
         peak["x"].values,
@@ -448,6 +451,35 @@ def write_stress_map(result: StudyResult, folder: Path) -> tuple[str, str, bytes
     caption = (
         f"Variant {v} at {at:g} km/h (the passage with the largest sigma_max_MPa): the largest "
         "bottom-fibre principal stress at each point of the slab over the passage"
+    )
+    return caption, f"{folder.name}/{stem}.png", png
+
+
+def _road_stress_map(peak: Any, folder: Path) -> tuple[str, str, bytes]:
+    """:func:`write_stress_map` over a road: the map along the whole road, its joints and slabs."""
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    from pavedyn import plotting
+
+    v, at = peak.attrs["variant"], peak.attrs["speed_kmh"]
+    slabs = list(zip(peak.attrs["slab_starts_m"], peak.attrs["slab_ends_m"], strict=True))
+    fig = Figure(figsize=(10.0, 3.6), layout="constrained")  # no pyplot: nothing registered to close
+    plotting.road_stress_map(
+        peak["x"].values, peak["y"].values, peak.values, slabs, peak.attrs["ly_m"], peak.attrs["paths_m"],
+        ax=fig.add_subplot(),
+        title=f"Variant {v} at {at:g} km/h: largest bottom-fibre stress at each point of the road over the "
+        "passage",
+    )  # fmt: skip
+    stem = f"stress_map_{v}_{at:g}kmh"
+    png = save_figure(fig, folder / stem)
+    top = peak.where(peak["slab"] > 0)
+    i = int(np.nanargmax(top.values)) // top.shape[1]
+    caption = (
+        f"Variant {v} at {at:g} km/h (the passage with the largest sigma_max_MPa): the largest "
+        "bottom-fibre principal stress at each point of the road over the passage; dotted: the joints; "
+        f"dashed: the wheel paths; +: the largest, {float(top.max()) * 1e-6:.3f} MPa on slab "
+        f"{int(peak['slab'].values[i])} at x = {float(peak['x'].values[i]):.2f} m"
     )
     return caption, f"{folder.name}/{stem}.png", png
 
