@@ -18,7 +18,7 @@ from pavedyn.io.case import load_case
 def test_pavedyn_run_of_a_road_with_stresses_writes_each_slabs_stress(tmp_path: Path) -> None:
     """The bundled road cut to two slabs ([6, 4] functions, a 40 × 30 reference, one speed): exit 0,
     every slab's column finite and positive, ``sigma_max_MPa`` the largest of them and placed on that
-    slab, the probe's stress present, and no stress map (one slab's only)."""
+    slab, the probe's stress present (its stress map: tests/test_s9_road_fields.py)."""
     data = copy.deepcopy(load_case("road").resolved)
     data["road"]["slabs"] = 2
     data["slab"]["modes"] = [6, 4]
@@ -38,4 +38,3 @@ def test_pavedyn_run_of_a_road_with_stresses_writes_each_slabs_stress(tmp_path: 
     lo, hi = (0.0, 5.0) if best == 0 else (5.01, 10.01)
     assert lo - 1e-9 <= summary["x_sigma_max_m"][0] <= hi + 1e-9
     assert summary["sigma_max_MPa_p1"][0] > 0.0
-    assert not list((out / "figures").glob("stress_map_*"))
