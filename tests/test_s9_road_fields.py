@@ -247,22 +247,23 @@ def test_isolated_slabs_fields_are_each_slabs_own_one_slab_fields() -> None:
 
 def test_a_load_on_the_centre_line_gives_a_symmetric_map() -> None:
     """Two equal dowelled slabs (the dowels centred across the lane), the wheel on the centre line
-    y = ly/2: the peak map and the fields at an instant are symmetric about it (the map's lines y are;
-    1e-9 of the largest)."""
-    result = run_study(CoupledSystem(QUARTER, _road(2, Joint(0.0, DOWELS)), 0.5 * PLATE.ly, PATCH), SPEC)
-    peak = result.peak_stress_map()
+    y = ly/2: the peak map (41 × 31 lines a slab, symmetric about it) and the fields at an instant are
+    symmetric about it, 1e-9 of the largest; the same road with the wheel at y = 1.2 m is not (its map
+    on the same lines), so the check can fail."""
+    road = _road(2, Joint(0.0, DOWELS))
+    result = run_study(CoupledSystem(QUARTER, road, 0.5 * PLATE.ly, PATCH), SPEC)
+    peak = result.peak_stress_map(grid=(41, 31))
     y = peak["y"].values
-    assert np.abs(y + y[::-1] - PLATE.ly).max() < 1e-12 and 0.5 * PLATE.ly in y
+    assert y.size == 31 and np.abs(y + y[::-1] - PLATE.ly).max() < 1e-12 and 0.5 * PLATE.ly in y
     v = peak.values
     assert np.nanmax(np.abs(v - v[:, ::-1])) <= 1e-9 * np.nanmax(v)
     for quantity in ("w", "sigma"):
         f = result.field("rest", SPEED, 0.26, quantity).values  # the wheel near the joint
         assert np.nanmax(np.abs(f - f[:, ::-1])) <= 1e-9 * np.nanmax(np.abs(f)), quantity
-    # Not symmetric about any line: off the centre line, the same road's map is not.
-    off = run_study(CoupledSystem(QUARTER, _road(2, Joint(0.0, DOWELS)), Y, PATCH), SPEC).peak_stress_map(
-        grid=(101, 76)
-    )
-    w = off.values
+    off = run_study(CoupledSystem(QUARTER, road, Y, PATCH), SPEC)
+    states, model = off.passages[0].states, off.stress_model
+    assert states is not None and isinstance(model, RoadStressModel)
+    w, _ = road_peak_stress_map(model, states, road_grid(road.road, (41, 31), [0.5 * PLATE.ly]))
     assert np.nanmax(np.abs(w - w[:, ::-1])) > 0.1 * np.nanmax(w)
 
 
