@@ -1,9 +1,9 @@
 """Shared data and closed forms of the physics tests (tests/test_physics_*.py).
 
 The slab is the paper's (section 4, docs/model.md#parameters-given-and-not-given). The Tatra 815 springs,
-dampers and lengths are not in the paper; the values here are test data of a plausible size (b/s = 0.2553 as
-the paper's G fixes it),
-not the project's assumed or identified parameters.
+dampers and lengths are not in the paper; those of ``TATRA`` are test data of a plausible size (b/s = 0.2553
+as the paper's G fixes it), not the project's assumed or identified parameters; ``TATRA_ASSUMED`` is the
+project's assumed set, read from the bundled preset.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from pavedyn.coupling import CoupledSystem
 from pavedyn.integrators import kernels
 from pavedyn.integrators.arrays import slab_arrays, vehicle_arrays
+from pavedyn.io.presets import presets
 from pavedyn.slab import Foundation, Plate, SineBasis
 from pavedyn.vehicles import Tatra815Params
 
@@ -67,6 +68,16 @@ TATRA = Tatra815Params(
 
 TATRA_LINEAR_UNDAMPED = replace(TATRA, f2=0.0, b1=0.0, b2=0.0, b3=0.0, b4=0.0, b5=0.0)
 TATRA_LINEAR_DAMPED = replace(TATRA, f2=0.0)
+
+
+def vehicle_preset(name: str) -> dict[str, object]:
+    """The values of the bundled vehicle preset ``name`` (data/presets.toml), ``model`` left out."""
+    return {k: v for k, v in presets()[("vehicle", name)].values.items() if k != "model"}
+
+
+TATRA_ASSUMED = Tatra815Params(**vehicle_preset("tatra815-assumed"))  # type: ignore[arg-type]
+"""The project's assumed Tatra 815 (preset ``tatra815-assumed``), for the tests of the core and the
+integrators on the paper's case."""
 
 
 @pytest.fixture(scope="session")

@@ -21,6 +21,7 @@ from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from conftest import vehicle_preset
 from pavedyn.cli import main
 from pavedyn.integrators import rk4_step_limit
 from pavedyn.integrators.stability import slab_eigenvalues, vehicle_eigenvalues
@@ -42,12 +43,8 @@ def _scaled(value: float) -> st.SearchStrategy[float]:
     return _uniform(0.5, 2.0).map(lambda f: value * f)
 
 
-TATRA = {
-    "m1": 11475.0, "m2": 455.0, "m3": 1070.0, "Iy1": 31149.0, "Iy3": 466.0,
-    "k1": 2e5, "k2": 8e5, "k3": 1.5e6, "k4": 1.8e6, "k5": 1.8e6,
-    "b1": 1e4, "b2": 2e4, "b3": 2e3, "b4": 2e3, "b5": 2e3, "f2": 2e3, "dc": 0.01,
-    "a": 3.295, "b": 1.13,
-}  # fmt: skip
+# The assumed preset's values, each scaled by 0.5–2 below; c is drawn on its own range.
+TATRA = {k: v for k, v in vehicle_preset("tatra815-assumed").items() if k != "c"}
 
 tatra815 = st.fixed_dictionaries(
     {"model": st.just("tatra815"), **{k: _scaled(v) for k, v in TATRA.items()}, "c": _uniform(0.3, 1.0)},

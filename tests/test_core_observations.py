@@ -4,27 +4,23 @@ every step; probe deflections observed in the kernels (no stress machinery); qua
 import numpy as np
 import pytest
 
+from conftest import PAPER_FOUNDATION, PAPER_PLATE, TATRA_ASSUMED
 from pavedyn import study
 from pavedyn.coupling import CoupledSystem
 from pavedyn.integrators import integrate_ivp, integrate_modal, integrate_rk4
 from pavedyn.quasistatic import quasi_static_passage, static_modal_response
-from pavedyn.slab import Foundation, Plate, SineBasis
+from pavedyn.slab import SineBasis
 from pavedyn.study import StudySpec, Variant, run_passage
-from pavedyn.vehicles import Tatra815Params, tatra815
+from pavedyn.vehicles import tatra815
 
-PARAMS = Tatra815Params(
-    m1=11475.0, m2=455.0, m3=1070.0, Iy1=31149.0, Iy3=466.0,
-    k1=200e3, k2=800e3, k3=1.5e6, k4=1.8e6, k5=1.8e6,
-    b1=10e3, b2=20e3, b3=2e3, b4=2e3, b5=2e3,
-    f2=2e3, dc=0.01, a=3.3, b=1.13, c=0.725,
-)  # fmt: skip
-PLATE = Plate(6.0, 3.75, 0.24, 37.5e9, 0.2, 2500.0, 0.1)
 R0 = (-0.01, 0.003, 0.0, 0.0, 0.0)
 PROBES = ((2.0, 1.2), (4.5, 0.6))
 
 
 def _system(M: int, N: int) -> CoupledSystem:
-    return CoupledSystem(tatra815(PARAMS).assemble(), SineBasis(PLATE, Foundation(171.8e6), M, N), 1.2)
+    return CoupledSystem(
+        tatra815(TATRA_ASSUMED).assemble(), SineBasis(PAPER_PLATE, PAPER_FOUNDATION, M, N), 1.2
+    )
 
 
 @pytest.mark.parametrize("integrator", ["rk4", "rk4 generic", "modal", "scipy"])

@@ -4,23 +4,18 @@ rigid exit; path tables sized from the path's length and the modes; the wheels' 
 import numpy as np
 import pytest
 
+from conftest import PAPER_FOUNDATION, PAPER_PLATE, TATRA_ASSUMED
 from pavedyn.coupling import CoupledSystem, path_table_points, schedule
 from pavedyn.integrators import integrate_modal, integrate_rk4
-from pavedyn.slab import Foundation, Plate, SineBasis
+from pavedyn.slab import Plate, SineBasis
 from pavedyn.study import StudySpec, Variant, run_study
-from pavedyn.vehicles import Tatra815Params, tatra815
-
-PARAMS = Tatra815Params(
-    m1=11475.0, m2=455.0, m3=1070.0, Iy1=31149.0, Iy3=466.0,
-    k1=200e3, k2=800e3, k3=1.5e6, k4=1.8e6, k5=1.8e6,
-    b1=10e3, b2=20e3, b3=2e3, b4=2e3, b5=2e3,
-    f2=2e3, dc=0.01, a=3.3, b=1.13, c=0.725,
-)  # fmt: skip
-PLATE = Plate(6.0, 3.75, 0.24, 37.5e9, 0.2, 2500.0, 0.1)
+from pavedyn.vehicles import tatra815
 
 
 def _system(M: int, N: int, **kw: float) -> CoupledSystem:
-    return CoupledSystem(tatra815(PARAMS).assemble(), SineBasis(PLATE, Foundation(171.8e6), M, N), 1.2, **kw)
+    return CoupledSystem(
+        tatra815(TATRA_ASSUMED).assemble(), SineBasis(PAPER_PLATE, PAPER_FOUNDATION, M, N), 1.2, **kw
+    )
 
 
 def test_schedule_over_approach_loaded_intervals_and_exit() -> None:
@@ -73,9 +68,9 @@ def test_path_tables_are_sized_from_the_length_and_the_modes() -> None:
     the spacing h = λ/(2π)·(384·1e-8)^¼ of its shortest wave λ = 2·lx/M, and cubic Hermite
     interpolation of that wave on the grid errs by at most 1e-8 (the bound h⁴·k⁴/384, attained within a
     factor 2 at the cells' middles)."""
-    assert path_table_points(6.0, SineBasis(PLATE, Foundation(171.8e6), 16, 10)) == 3001
-    assert path_table_points(6.24, SineBasis(PLATE, Foundation(171.8e6), 16, 10)) == 3001
-    basis = SineBasis(Plate(60.0, 3.75, 0.24, 37.5e9, 0.2, 2500.0, 0.1), Foundation(171.8e6), 160, 1)
+    assert path_table_points(6.0, SineBasis(PAPER_PLATE, PAPER_FOUNDATION, 16, 10)) == 3001
+    assert path_table_points(6.24, SineBasis(PAPER_PLATE, PAPER_FOUNDATION, 16, 10)) == 3001
+    basis = SineBasis(Plate(60.0, 3.75, 0.24, 37.5e9, 0.2, 2500.0, 0.1), PAPER_FOUNDATION, 160, 1)
     n = path_table_points(60.0, basis)
     lam = 2.0 * 60.0 / 160
     assert n == int(np.ceil(60.0 / (lam / (2 * np.pi) * (384e-8) ** 0.25))) + 1 > 3001

@@ -3,25 +3,19 @@
 import numpy as np
 import pytest
 
+from conftest import PAPER_FOUNDATION, PAPER_PLATE, TATRA_ASSUMED
 from pavedyn.coupling import CoupledSystem
 from pavedyn.integrators import integrate_ivp, integrate_rk4
-from pavedyn.slab import Foundation, Plate, SineBasis
-from pavedyn.vehicles import Tatra815Params, tatra815
+from pavedyn.slab import SineBasis
+from pavedyn.vehicles import tatra815
 
-PARAMS = Tatra815Params(
-    m1=11475.0, m2=455.0, m3=1070.0, Iy1=31149.0, Iy3=466.0,
-    k1=200e3, k2=800e3, k3=1.5e6, k4=1.8e6, k5=1.8e6,
-    b1=10e3, b2=20e3, b3=2e3, b4=2e3, b5=2e3,
-    f2=2e3, dc=0.01, a=3.3, b=1.13, c=0.725,
-)  # fmt: skip
-PLATE = Plate(6.0, 3.75, 0.24, 37.5e9, 0.2, 2500.0, 0.1)
 R0 = (-0.01, 0.003, 0.0, 0.0, 0.0)
 PATHS = (0.9, 1.5, 2.4)
 
 
 def _system(**kw: object) -> CoupledSystem:
-    basis = SineBasis(PLATE, Foundation(171.8e6), 3, 3)
-    return CoupledSystem(tatra815(PARAMS).assemble(), basis, 1.5, **kw)  # type: ignore[arg-type]
+    basis = SineBasis(PAPER_PLATE, PAPER_FOUNDATION, 3, 3)
+    return CoupledSystem(tatra815(TATRA_ASSUMED).assemble(), basis, 1.5, **kw)  # type: ignore[arg-type]
 
 
 def test_equal_wheel_paths_are_the_shared_path() -> None:

@@ -5,30 +5,26 @@ published value from the one integration that made the summary."""
 import numpy as np
 import pytest
 
+from conftest import PAPER_FOUNDATION, PAPER_PLATE, TATRA_ASSUMED
 from pavedyn.coupling import CoupledSystem, Schedule
 from pavedyn.errors import NumericalBlowUpError
 from pavedyn.integrators import PassageStats, RawPassage, integrate_ivp, integrate_modal, integrate_rk4
 from pavedyn.integrators.stability import check_rk4_step
 from pavedyn.results import summarise
-from pavedyn.slab import Foundation, Plate, SineBasis
+from pavedyn.slab import SineBasis
 from pavedyn.slab.deflection import peak_deflection
 from pavedyn.slab.stress import search_grid
 from pavedyn.study import StudySpec, Variant, run_passage
-from pavedyn.vehicles import Tatra815Params, tatra815
+from pavedyn.vehicles import tatra815
 
-PARAMS = Tatra815Params(
-    m1=11475.0, m2=455.0, m3=1070.0, Iy1=31149.0, Iy3=466.0,
-    k1=200e3, k2=800e3, k3=1.5e6, k4=1.8e6, k5=1.8e6,
-    b1=10e3, b2=20e3, b3=2e3, b4=2e3, b5=2e3,
-    f2=2e3, dc=0.01, a=3.3, b=1.13, c=0.725,
-)  # fmt: skip
-PLATE = Plate(6.0, 3.75, 0.24, 37.5e9, 0.2, 2500.0, 0.1)
 R0 = [-0.01, 0.003, 0.0, 0.0, 0.0]
 Y_TRACK = 1.2
 
 
 def _system(M: int, N: int) -> CoupledSystem:
-    return CoupledSystem(tatra815(PARAMS).assemble(), SineBasis(PLATE, Foundation(171.8e6), M, N), Y_TRACK)
+    return CoupledSystem(
+        tatra815(TATRA_ASSUMED).assemble(), SineBasis(PAPER_PLATE, PAPER_FOUNDATION, M, N), Y_TRACK
+    )
 
 
 def _hand_made(G: np.ndarray) -> RawPassage:
@@ -142,7 +138,7 @@ def test_slab_peak_is_the_brute_force_maximum_over_the_grid() -> None:
     system = _system(5, 3)
     raw = integrate_rk4(system, 60 / 3.6, R0, 1e-4, dt_out=1e-3, store_q=True)
     peak = peak_deflection(system.basis, raw.q)
-    xg, yg = search_grid(PLATE, (5, 3))
+    xg, yg = search_grid(PAPER_PLATE, (5, 3))
     X, Y = np.meshgrid(xg, yg, indexing="ij")
     W = system.basis.deflection(raw.q.reshape(-1, 5, 3)[:, None, None], X, Y)  # (n_t, nx, ny)
     k = np.unravel_index(int(np.argmax(W)), W.shape)
@@ -206,9 +202,9 @@ def test_deflection_grid_is_the_pointwise_deflection(edges: str) -> None:
     """The separable grid evaluation that the slab's peak uses equals the pointwise one, for a batch."""
     from pavedyn.slab.protocol import make_basis
 
-    basis = make_basis(PLATE, Foundation(171.8e6), (4, 3), edges)
+    basis = make_basis(PAPER_PLATE, PAPER_FOUNDATION, (4, 3), edges)
     q = np.random.default_rng(1).standard_normal((5, basis.n_modes))
-    xg, yg = np.linspace(0.0, PLATE.lx, 7), np.linspace(0.0, PLATE.ly, 6)
+    xg, yg = np.linspace(0.0, PAPER_PLATE.lx, 7), np.linspace(0.0, PAPER_PLATE.ly, 6)
     X, Y = np.meshgrid(xg, yg, indexing="ij")
     want = np.stack(
         [basis.deflection(q[k] if edges == "free" else q[k].reshape(4, 3), X, Y) for k in range(5)]
