@@ -17,12 +17,14 @@ from scipy.integrate import quad
 from pavedyn.io.case import CaseError, load_case
 from pavedyn.slab import Foundation, FreeEdgeBasis, Plate, SineBasis
 from pavedyn.slab.loads import Load
+from pavedyn.slab.plate import radius_of_relative_stiffness
 from pavedyn.slab.static import StaticSlab
 from pavedyn.slab.westergaard import interior_deflection, pasternak_interior_deflection
 
 E, H, NU, RHO, K = 37.5e9, 0.24, 0.2, 2500.0, 171.8e6  # the paper's slab and foundation
-D = E * H**3 / (12.0 * (1.0 - NU**2))
-ELL = (D / K) ** 0.25
+_SECTION = Plate(1.0, 1.0, H, E, NU, RHO)  # for D and ℓ, which do not depend on the plan size
+D = _SECTION.D
+ELL = radius_of_relative_stiffness(_SECTION, Foundation(K))
 P = 1e5
 SHEAR = [0.0, 0.5, 1.5]  # Gp/√(K·D), below the closed form's limit 2
 

@@ -8,11 +8,12 @@ import pytest
 from pavedyn.slab import Foundation, FreeEdgeBasis, Plate
 from pavedyn.slab.joints import Dowels, Joint
 from pavedyn.slab.loads import Load
+from pavedyn.slab.plate import radius_of_relative_stiffness
 from pavedyn.slab.road import Road, RoadBasis, RoadSlab, static_lte
 
 E, H, NU, RHO, K = 37.5e9, 0.24, 0.2, 2500.0, 171.8e6
 LY = 3.75
-ELL = (E * H**3 / (12.0 * (1.0 - NU**2)) / K) ** 0.25
+ELL = radius_of_relative_stiffness(Plate(5.0, LY, H, E, NU, RHO), Foundation(K))
 
 
 def slab(lx: float = 5.0, modes: tuple[int, int] = (10, 8), h: float = H, Gp: float = 0.0) -> RoadSlab:

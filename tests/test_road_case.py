@@ -133,6 +133,7 @@ def test_the_bundled_dowelled_joint_transfers_as_crovettis_relation_says() -> No
     under the heaviest axle's patch (47.2 kN at 0.8 MPa) at the centre line: LTE within 0.02 of
     Crovetti's relation at the same k/(Kℓ); 0.672 measured (a regression guard)."""
     from pavedyn.slab.loads import Load, contact_patch
+    from pavedyn.slab.plate import radius_of_relative_stiffness
     from pavedyn.slab.road import static_lte
     from pavedyn.slab.westergaard import crovetti_lte
 
@@ -142,7 +143,7 @@ def test_the_bundled_dowelled_joint_transfers_as_crovettis_relation_says() -> No
     d, s = road.joints[0].dowels, road.slabs[0]
     assert d is not None
     per_metre = d.stiffness(road.gaps[0]) * len(d.positions(road.width)) / road.width
-    k_kl = per_metre / (s.foundation.K * (s.plate.D / s.foundation.K) ** 0.25)
+    k_kl = per_metre / (s.foundation.K * radius_of_relative_stiffness(s.plate, s.foundation))
     a, b = contact_patch(47.2e3, 0.8e6)
     lte = static_lte(basis, 0, 1.875, Load(47.2e3, 5.0 - a / 2, 1.875, a, b))
     assert k_kl == pytest.approx(2.768, abs=1e-3)

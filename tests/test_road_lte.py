@@ -9,13 +9,14 @@ import pytest
 from pavedyn.slab import Foundation, Plate
 from pavedyn.slab.joints import Dowels, Joint
 from pavedyn.slab.loads import Load
+from pavedyn.slab.plate import radius_of_relative_stiffness
 from pavedyn.slab.road import Road, RoadBasis, RoadSlab, lte_curve, static_lte
 from pavedyn.slab.westergaard import crovetti_lte
 
 E, H, NU, RHO, K = 37.5e9, 0.24, 0.2, 2500.0, 171.8e6
 LY, LX = 3.75, 5.0
 D = E * H**3 / (12.0 * (1.0 - NU**2))
-ELL = (D / K) ** 0.25
+ELL = radius_of_relative_stiffness(Plate(LX, LY, H, E, NU, RHO), Foundation(K))
 
 
 def two_slabs(k: float, modes: tuple[int, int]) -> RoadBasis:

@@ -31,12 +31,13 @@ from pavedyn.coupling import CoupledSystem
 from pavedyn.integrators.arrays import slab_arrays
 from pavedyn.slab import Foundation, Plate
 from pavedyn.slab.joints import Joint
+from pavedyn.slab.plate import radius_of_relative_stiffness
 from pavedyn.slab.road import Road, RoadBasis, RoadSlab
 from pavedyn.vehicles import QuarterCarParams, quarter_car
 
 PLATE = Plate(5.0, 3.75, 0.24, 37.5e9, 0.2, 2500.0, 0.1)  # the paper's slab and ω_b
 FOUNDATION = Foundation(171.8e6)
-ELL = (PLATE.D / FOUNDATION.K) ** 0.25
+ELL = radius_of_relative_stiffness(PLATE, FOUNDATION)
 SLAB = RoadSlab(PLATE, FOUNDATION, (4, 3))
 QP = QuarterCarParams(4000.0, 500.0, 3e5, 1e4, 1.6e6, 1e3)
 QUARTER = quarter_car(QP).assemble()

@@ -25,6 +25,7 @@ from pavedyn.coupling import CoupledSystem
 from pavedyn.slab import Foundation, Plate
 from pavedyn.slab.joints import Joint
 from pavedyn.slab.loads import Load
+from pavedyn.slab.plate import radius_of_relative_stiffness
 from pavedyn.slab.road import Road, RoadBasis, RoadSlab, static_lte
 from pavedyn.study import StudySpec, Variant, run_passage
 from pavedyn.vehicles import QuarterCarParams, moving_force, quarter_car
@@ -42,7 +43,7 @@ KMH = 1.0 / 3.6
 def _two_slabs(omega_b: float) -> RoadBasis:
     """Two of the paper's 5 m slabs ([10, 6] functions) joined at k/(Kℓ) = 1 (tests/test_road_outputs.py)."""
     plate = Plate(LX, 3.75, 0.24, 37.5e9, 0.2, 2500.0, omega_b)
-    ell = (plate.D / FOUNDATION.K) ** 0.25
+    ell = radius_of_relative_stiffness(plate, FOUNDATION)
     slab = RoadSlab(plate, FOUNDATION, (10, 6))
     return RoadBasis(Road((slab, slab), (Joint(FOUNDATION.K * ell),), (0.01,)))
 

@@ -34,7 +34,7 @@ from pavedyn.integrators.arrays import slab_arrays
 from pavedyn.integrators.stability import slab_eigenvalues
 from pavedyn.slab import Foundation, FreeEdgeBasis, Plate, SineBasis
 from pavedyn.slab.joints import Joint
-from pavedyn.slab.plate import modal_damping
+from pavedyn.slab.plate import modal_damping, radius_of_relative_stiffness
 from pavedyn.slab.road import Road, RoadBasis, RoadSlab, static_lte
 from pavedyn.vehicles import moving_force
 
@@ -167,7 +167,7 @@ def test_every_basis_gets_its_modes_damping() -> None:
     force = moving_force([FORCE_N], [0.0]).assemble()
     sine = SineBasis(plate, FOUNDATION, 3, 2)
     free = FreeEdgeBasis(plate, FOUNDATION, 4, 3)
-    ell = (plate.D / FOUNDATION.K) ** 0.25
+    ell = radius_of_relative_stiffness(plate, FOUNDATION)
     slab = RoadSlab(plate, FOUNDATION, (4, 3))
     road = RoadBasis(Road((slab, slab), (Joint(FOUNDATION.K * ell, damping=1e3),), (0.01,)))
     for basis, joints in ((sine, 0.0), (free, 0.0), (road, road.joint_modal_damping)):
@@ -189,7 +189,7 @@ def test_zeta_zero_is_bit_for_bit_the_paper_damping() -> None:
     omega2 = np.array([1.0, 4.0e5, 9.0e7])
     assert np.array_equal(modal_damping(omega2, 0.1), np.full(3, 2.0 * 0.1))
     force = moving_force([FORCE_N], [0.0]).assemble()
-    ell = (plate.D / FOUNDATION.K) ** 0.25
+    ell = radius_of_relative_stiffness(plate, FOUNDATION)
     slab = RoadSlab(plate, FOUNDATION, (4, 3))
     road = RoadBasis(Road((slab, slab), (Joint(FOUNDATION.K * ell, damping=1e3),), (0.01,)))
     sine = slab_arrays(CoupledSystem(force, SineBasis(plate, FOUNDATION, 3, 2), Y)).damp
