@@ -8,7 +8,9 @@ project's assumed set, read from the bundled preset.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,21 +23,48 @@ from pavedyn.io.presets import presets
 from pavedyn.slab import Foundation, Plate, SineBasis
 from pavedyn.vehicles import Tatra815Params
 
-QUARTER_CAR_CASE = """
-[vehicle]
-preset = "quarter-car-front-axle"
+QUARTER_CAR = 'preset = "quarter-car-front-axle"'
+"""The [vehicle] table of the front quarter car preset."""
 
-[slab]
-preset = "paper"
-lx = 3.0
 
-[foundation]
-preset = "paper"
+def case_text(
+    vehicle: str = QUARTER_CAR,
+    *,
+    speeds_kmh: Sequence[float] = (60.0, 90.0),
+    dt: float = 2e-4,
+    variants: Sequence[tuple[str, Sequence[float] | None]] = (),
+    lx: float | None = None,
+    extra: str = "",
+) -> str:
+    """The TOML text of a small case on the paper's slab (its length ``lx`` [m] if given) and
+    foundation: ``vehicle`` the body of its [vehicle] table, the speeds [km/h] and step dt [s] of its
+    study, ``variants`` (name, r0 or None for the vehicle at rest) if any; ``extra`` appended (tables
+    of its own, such as [output]). The defaults are the sweep tests' base case: a quarter car's
+    passages in a fraction of a second each."""
+    slab = f"\nlx = {lx!r}" if lx is not None else ""
+    study = f"speeds_kmh = [{', '.join(repr(float(v)) for v in speeds_kmh)}]\ndt = {dt!r}"
+    if variants:
+        entries = [
+            f'{{ name = "{name}"' + ("" if r0 is None else f", r0 = {list(r0)!r}") + " }"
+            for name, r0 in variants
+        ]
+        study += f"\nvariants = [{', '.join(entries)}]"
+    return (
+        f'[vehicle]\n{vehicle}\n[slab]\npreset = "paper"{slab}\n[foundation]\npreset = "paper"\n'
+        f"[study]\n{study}\n{extra}"
+    )
 
-[study]
-speeds_kmh = [40.0, 80.0]
-dt = 5e-4
-"""
+
+def write_sweep(folder: Path, body: str, base: str) -> Path:
+    """The case text ``base`` as folder/qc.toml and a sweep over it, folder/sweep.toml: its ``base``
+    line, then ``body``. Returns the sweep file's path."""
+    (folder / "qc.toml").write_text(base, encoding="utf-8")
+    path = folder / "sweep.toml"
+    path.write_text('base = "qc.toml"\n' + body, encoding="utf-8")
+    return path
+
+
+QUARTER_CAR_CASE = case_text(speeds_kmh=(40.0, 80.0), dt=5e-4, lx=3.0)
 """A case that runs in a second: the front quarter car on a 3 m paper slab at two speeds."""
 
 PAPER_PLATE = Plate(lx=6.0, ly=3.75, h=0.24, E=37.5e9, nu=0.20, rho=2500.0, omega_b=0.1)

@@ -7,29 +7,18 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from conftest import case_text
 from pavedyn.cli import main
 from pavedyn.io.case import presets
 
 # A quarter car on a short slab, 2 variants × 3 speeds, coarse step: a run takes well under a second.
-TINY = """
-[vehicle]
-preset = "quarter-car-front-axle"
-
-[slab]
-preset = "paper"
-lx = 3.0
-
-[foundation]
-preset = "paper"
-
-[study]
-speeds_kmh = [40.0, 80.0, 120.0]
-dt = 5e-4
-variants = [{ name = "rest" }, { name = "up", r0 = [0.01, 0.0] }]
-
-[output]
-figures = false
-"""
+TINY = case_text(
+    speeds_kmh=(40.0, 80.0, 120.0),
+    dt=5e-4,
+    lx=3.0,
+    variants=[("rest", None), ("up", [0.01, 0.0])],
+    extra="[output]\nfigures = false\n",
+)
 
 # Forces near the largest float on a small slab: the statistics of the passage overflow.
 DIVERGING = """

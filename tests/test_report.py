@@ -22,24 +22,10 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from conftest import case_text
 from pavedyn.cli import main
 
-TINY = """
-[vehicle]
-preset = "quarter-car-front-axle"
-
-[slab]
-preset = "paper"
-lx = 3.0
-
-[foundation]
-preset = "paper"
-
-[study]
-speeds_kmh = [40.0, 80.0]
-dt = 5e-4
-variants = [{ name = "rest" }, { name = "up", r0 = [0.01, 0.0] }]
-"""
+TINY = case_text(speeds_kmh=(40.0, 80.0), dt=5e-4, lx=3.0, variants=[("rest", None), ("up", [0.01, 0.0])])
 
 # Injected into a copy of the report: records every image's decoded size and every script error into
 # the DOM, which --dump-dom then prints (no DevTools protocol needed).

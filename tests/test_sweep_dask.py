@@ -14,24 +14,14 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from conftest import case_text, write_sweep
 from pavedyn.sweep import DaskExecutor, SweepExecutor, load_sweep, run_sweep, validate_points
 
 distributed = pytest.importorskip("distributed")
 
-BASE = """
-[vehicle]
-preset = "quarter-car-front-axle"
-[slab]
-preset = "paper"
-[foundation]
-preset = "paper"
-[study]
-speeds_kmh = [60.0, 90.0]
-dt = 2e-4
-"""
+BASE = case_text()
 
 SWEEP = """
-base = "qc.toml"
 chunk = 4
 [grid]
 "study.speeds_kmh" = [50.0, 100.0]
@@ -46,9 +36,7 @@ seed = 3
 @pytest.fixture(scope="module")
 def sweep_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     tmp = tmp_path_factory.mktemp("dask")
-    (tmp / "qc.toml").write_text(BASE, encoding="utf-8")
-    (tmp / "sweep.toml").write_text(SWEEP, encoding="utf-8")
-    return tmp / "sweep.toml"
+    return write_sweep(tmp, SWEEP, BASE)
 
 
 @pytest.fixture(scope="module")

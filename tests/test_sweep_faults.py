@@ -16,26 +16,16 @@ from typing import Any
 
 import pytest
 
+from conftest import case_text, write_sweep
 from pavedyn.errors import InputError
 from pavedyn.sweep import LocalProcesses, load_sweep, run_sweep, validate_points
 from pavedyn.sweep.run import TASKS_PER_WORKER, _tasks, batch_size
 
 PAVEDYN = Path(sys.executable).with_name("pavedyn")
 
-QUARTER_CAR = """
-[vehicle]
-preset = "quarter-car-front-axle"
-[slab]
-preset = "paper"
-[foundation]
-preset = "paper"
-[study]
-speeds_kmh = [60.0, 90.0]
-dt = 2e-4
-"""
+QUARTER_CAR = case_text()
 
 SWEEP = """
-base = "qc.toml"
 chunk = 4
 [grid]
 "slab.h" = [0.22, 0.24, 0.26, 0.28, 0.30, 0.32]
@@ -46,9 +36,7 @@ chunk = 4
 
 @pytest.fixture
 def sweep_file(tmp_path: Path) -> Path:
-    (tmp_path / "qc.toml").write_text(QUARTER_CAR, encoding="utf-8")
-    (tmp_path / "sweep.toml").write_text(SWEEP, encoding="utf-8")
-    return tmp_path / "sweep.toml"
+    return write_sweep(tmp_path, SWEEP, QUARTER_CAR)
 
 
 def test_a_pool_stopped_with_queued_passages_leaves_no_traceback_in_its_threads(
@@ -70,7 +58,7 @@ def test_a_pool_stopped_with_queued_passages_leaves_no_traceback_in_its_threads(
             raise KeyboardInterrupt
 
     # Passages of a second or more (5 km/h, dt = 10 µs): none has finished at the first check, 0.5 s in.
-    (tmp_path / "slow.toml").write_text(QUARTER_CAR.replace("dt = 2e-4", "dt = 1e-5"), encoding="utf-8")
+    (tmp_path / "slow.toml").write_text(case_text(dt=1e-5), encoding="utf-8")
     slow = tmp_path / "slow-sweep.toml"
     slow.write_text(
         'base = "slow.toml"\n[grid]\n"slab.h" = [0.22, 0.24, 0.26, 0.28, 0.30]\n'

@@ -19,6 +19,7 @@ import pandas as pd
 import pytest
 
 import pavedyn
+from conftest import case_text, write_sweep
 from pavedyn.errors import InputError
 from pavedyn.sweep import LocalProcesses, SweepExecutor, load_sweep, run_sweep, validate_points
 from pavedyn.sweep.run import WINDOW_PER_WORKER
@@ -26,18 +27,7 @@ from pavedyn.sweep.run import WINDOW_PER_WORKER
 PAVEDYN = Path(sys.executable).with_name("pavedyn")
 needs_script = pytest.mark.skipif(not PAVEDYN.exists(), reason="the pavedyn script is not installed")
 
-QUARTER_CAR = """
-[vehicle]
-preset = "quarter-car-front-axle"
-[slab]
-preset = "paper"
-[foundation]
-preset = "paper"
-[study]
-speeds_kmh = [60.0, 90.0]
-dt = 2e-4
-variants = [{ name = "a", r0 = [0.0, 0.0] }, { name = "b", r0 = [0.01, 0.0] }]
-"""
+QUARTER_CAR = case_text(variants=[("a", [0.0, 0.0]), ("b", [0.01, 0.0])])
 
 GRID = """
 chunk = 3
@@ -50,10 +40,7 @@ chunk = 3
 
 
 def _write(tmp_path: Path, body: str, base: str = QUARTER_CAR) -> Path:
-    (tmp_path / "qc.toml").write_text(base, encoding="utf-8")
-    path = tmp_path / "sweep.toml"
-    path.write_text('base = "qc.toml"\n' + body, encoding="utf-8")
-    return path
+    return write_sweep(tmp_path, body, base)
 
 
 def _run(path: Path, out: Path, ex: SweepExecutor | None = None, **kw: Any) -> tuple[pd.DataFrame, Any]:
@@ -177,19 +164,9 @@ def test_a_worker_killed_while_it_sends_a_result_is_seen_and_the_sweep_goes_on(
 
 
 def test_a_passage_that_fails_numerically_is_recorded_and_the_sweep_goes_on(tmp_path: Path) -> None:
-    base = """
-[vehicle]
-model = "moving_force"
-forces_N = [1.0e5]
-offsets_m = [0.0]
-[slab]
-preset = "paper"
-[foundation]
-preset = "paper"
-[study]
-speeds_kmh = [80.0, 120.0]
-dt = 2e-4
-"""
+    base = case_text(
+        'model = "moving_force"\nforces_N = [1.0e5]\noffsets_m = [0.0]', speeds_kmh=(80.0, 120.0)
+    )
     # 1e10 N deflects the slab far beyond its thickness: the study refuses the passage as diverged.
     path = _write(tmp_path, '[grid]\n"vehicle.forces_N" = [[1.0e5], [1.0e10], [2.0e5]]\n', base)
     table, stats = _run(path, tmp_path / "out")
@@ -348,14 +325,12 @@ def test_histories_are_written_per_passage_into_one_zarr_store(tmp_path: Path) -
 
 
 def test_points_with_other_vehicles_have_their_own_columns_in_one_table(tmp_path: Path) -> None:
-    base = QUARTER_CAR.replace(
-        'variants = [{ name = "a", r0 = [0.0, 0.0] }, { name = "b", r0 = [0.01, 0.0] }]', ""
-    )
+    base = case_text()
     path = _write(
         tmp_path, '[grid]\n"vehicle.preset" = ["tatra815-static", "quarter-car-front-axle"]\n', base
     )
     table, _ = _run(path, tmp_path / "out")
-    (tmp_path / "forces.toml").write_text(base.replace("quarter-car-front-axle", "tatra815-static"))
+    (tmp_path / "forces.toml").write_text(case_text('preset = "tatra815-static"'))
     forces = pavedyn.load_case(tmp_path / "forces.toml")
     quarter = pavedyn.load_case(path.parent / "qc.toml")
     first, second = forces.run().summary(), quarter.run().summary()

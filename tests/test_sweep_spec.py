@@ -10,30 +10,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import case_text, write_sweep
 from pavedyn.sweep import SweepError, key_problem, parse_sweep, validate_points
 from pavedyn.sweep.spec import parse_key, point_data, set_key
 
 PAVEDYN = Path(sys.executable).with_name("pavedyn")
 
-QUARTER_CAR = """
-[vehicle]
-preset = "quarter-car-front-axle"
-[slab]
-preset = "paper"
-[foundation]
-preset = "paper"
-[study]
-speeds_kmh = [60.0, 90.0]
-dt = 2e-4
-variants = [{ name = "a", r0 = [0.0, 0.0] }]
-"""
+QUARTER_CAR = case_text(variants=[("a", [0.0, 0.0])])
 
 
 def _sweep(tmp_path: Path, body: str, base: str = QUARTER_CAR) -> Path:
-    (tmp_path / "qc.toml").write_text(base, encoding="utf-8")
-    path = tmp_path / "sweep.toml"
-    path.write_text('base = "qc.toml"\n' + body, encoding="utf-8")
-    return path
+    return write_sweep(tmp_path, body, base)
 
 
 def _parse(tmp_path: Path, body: str) -> object:
