@@ -11,11 +11,10 @@ over the first 20 000 intervals (extrapolated to the whole profile).
 
 from __future__ import annotations
 
-import argparse
 import time
 
 import numpy as np
-import paper_case
+from _timing import arguments, best_of
 
 from pavedyn.profiles import iri, iso8608
 from pavedyn.profiles.roughness import transition
@@ -24,23 +23,8 @@ TARGET_S = 0.5
 """Issue 13's target for the 10 km profile [s]."""
 
 
-def timed(fn, repeat: int) -> tuple[float, float]:  # type: ignore[no-untyped-def]
-    """Best wall and CPU time [s] of ``repeat`` calls."""
-    wall, cpu = [], []
-    for _ in range(repeat):
-        w0, c0 = time.perf_counter(), time.process_time()
-        fn()
-        wall.append(time.perf_counter() - w0)
-        cpu.append(time.process_time() - c0)
-    return min(wall), min(cpu)
-
-
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="1 km, once (the tests run this)")
-    ap.add_argument("--repeat", type=int, default=5)
-    args = ap.parse_args()
-    print("machine:", paper_case.machine())
+    args = arguments(__doc__, "1 km, once (the tests run this)", 5)
     length, dx = (1000.0, 0.025) if args.quick else (10_000.0, 0.025)
     repeat = 1 if args.quick else args.repeat
     spectrum = iso8608.ISO8608.of_class("C")
@@ -54,7 +38,7 @@ def main() -> None:
     w0 = time.perf_counter()
     result = iri(x, z, segment=100.0)
     print(f"first call: {time.perf_counter() - w0:.3f} s")
-    wall, cpu = timed(lambda: iri(x, z, segment=100.0), repeat)
+    wall, cpu = best_of(lambda: iri(x, z, segment=100.0), repeat)
     verdict = "" if args.quick else f" (target < {TARGET_S:g} s: {'met' if wall < TARGET_S else 'MISSED'})"
     print(
         f"IRI of {x.size} stations ({length / 1000:g} km), best of {repeat}: {wall:.4f} s wall, "

@@ -10,11 +10,10 @@ and on an ISO 8608 class C profile (enveloped over 0.25 m), both in the same run
 
 from __future__ import annotations
 
-import argparse
-import time
 from dataclasses import replace
 
 import paper_case
+from _timing import arguments, best_of
 
 from pavedyn.integrators import integrate_rk4
 from pavedyn.profiles import iso8608
@@ -24,22 +23,8 @@ TARGET = 1.20
 """Issue 13's bound on the cost of a passage with a profile, relative to the flat road's."""
 
 
-def timed(fn, repeat: int) -> tuple[float, float]:  # type: ignore[no-untyped-def]
-    wall, cpu = [], []
-    for _ in range(repeat):
-        w0, c0 = time.perf_counter(), time.process_time()
-        fn()
-        wall.append(time.perf_counter() - w0)
-        cpu.append(time.process_time() - c0)
-    return min(wall), min(cpu)
-
-
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="once each (the tests run this)")
-    ap.add_argument("--repeat", type=int, default=7)
-    args = ap.parse_args()
-    print("machine:", paper_case.machine())
+    args = arguments(__doc__, "once each (the tests run this)", 7)
     repeat = 1 if args.quick else args.repeat
     flat = paper_case.system()
     profile = iso8608.generate(iso8608.ISO8608.of_class("C"), 18.0, 0.02, seed=1, x_start=-6.0)
@@ -54,7 +39,7 @@ def main() -> None:
         run(system)()
     results = {}
     for name, system in (("flat road", flat), ("class C profile", rough)):
-        wall, cpu = timed(run(system), repeat)
+        wall, cpu = best_of(run(system), repeat)
         results[name] = wall
         print(f"{name}: best of {repeat}: {wall * 1e3:.2f} ms wall, {cpu * 1e3:.2f} ms CPU")
     ratio = results["class C profile"] / results["flat road"]
