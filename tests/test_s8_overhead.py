@@ -10,6 +10,7 @@ from pavedyn import coupling
 from pavedyn.coupling import CoupledSystem
 from pavedyn.errors import NumericalBlowUpError
 from pavedyn.integrators import integrate_rk4
+from pavedyn.integrators.kernels import STAT_MAX, STAT_MIN, STAT_T_MAX, STAT_T_MIN
 from pavedyn.results import on_times, resample
 from pavedyn.slab import SineBasis
 from pavedyn.slab.deflection import peak_deflection
@@ -67,14 +68,14 @@ def test_on_times_is_numpy_interp_outside_at_repeated_times_and_on_non_finite_va
 
 
 def _stats_with(raw, which: str, column: int, value: float, when: float):  # type: ignore[no-untyped-def]
-    """``raw`` with the extreme ``column`` (0 max, 1 min) of the first row of ``which`` set to ``value``
-    at time ``when`` [s]."""
+    """``raw`` with the extreme ``column`` (STAT_MAX or STAT_MIN) of the first row of ``which`` set to
+    ``value`` at time ``when`` [s]."""
     from dataclasses import replace
 
     st = raw.stats
     stat = st.stat.copy()
     row = st.rows(which).start
-    stat[row, column], stat[row, column + 4] = value, when
+    stat[row, column], stat[row, {STAT_MAX: STAT_T_MAX, STAT_MIN: STAT_T_MIN}[column]] = value, when
     return replace(raw, stats=replace(st, stat=stat))
 
 
@@ -88,22 +89,22 @@ def test_check_states_refuses_each_kind_beyond_its_bound_and_names_the_earliest_
     _check_states(system, raw, peak, v, 60.0)  # the passage itself passes
     h, load = system.basis.plate.h, LOAD_BOUND * float(np.sum(system.vehicle.G))
     for which, bound in (("w", h), ("wheel", h), ("P", load), ("r", COORDINATE_BOUND)):
-        for column, sign in ((0, 1.0), (1, -1.0)):
+        for column, sign in ((STAT_MAX, 1.0), (STAT_MIN, -1.0)):
             _check_states(system, _stats_with(raw, which, column, sign * bound, 0.1), peak, v, 60.0)
             beyond = _stats_with(raw, which, column, sign * np.nextafter(bound, np.inf), 0.123)
             with pytest.raises(NumericalBlowUpError, match=r"t = 0\.123 s") as err:
                 _check_states(system, beyond, peak, v, 60.0)
             assert err.value.time == 0.123
-    huge = _stats_with(raw, "P", 0, 1.7e308, 0.2)
+    huge = _stats_with(raw, "P", STAT_MAX, 1.7e308, 0.2)
     with pytest.raises(NumericalBlowUpError, match=r"t = 0\.2 s"):
         _check_states(system, huge, peak, v, 60.0)
     with pytest.raises(NumericalBlowUpError, match=r"t = 0\.3 s"):
-        _check_states(system, _stats_with(raw, "r", 1, np.nan, 0.3), peak, v, 60.0)
-    both = _stats_with(_stats_with(raw, "w", 0, 2 * h, 0.4), "r", 0, 2.0, 0.35)
+        _check_states(system, _stats_with(raw, "r", STAT_MIN, np.nan, 0.3), peak, v, 60.0)
+    both = _stats_with(_stats_with(raw, "w", STAT_MAX, 2 * h, 0.4), "r", STAT_MAX, 2.0, 0.35)
     with pytest.raises(NumericalBlowUpError, match=r"t = 0\.35 s"):
         _check_states(system, both, peak, v, 60.0)
     # A row never observed (NaN time: a wheel never on the slab) is not judged.
-    _check_states(system, _stats_with(raw, "wheel", 0, -np.inf, np.nan), peak, v, 60.0)
+    _check_states(system, _stats_with(raw, "wheel", STAT_MAX, -np.inf, np.nan), peak, v, 60.0)
 
 
 def test_a_system_keeps_its_schedule_per_speed(system) -> None:  # type: ignore[no-untyped-def]

@@ -316,15 +316,17 @@ def _check_states(
     if raw.failed_at is not None:
         t_fail = float(raw.t[raw.failed_at])
     else:
+        from pavedyn.integrators.kernels import STAT_MAX, STAT_MIN, STAT_T_MAX, STAT_T_MIN
+
         st = raw.stats
         assert st is not None and raw.q is not None and raw.q_index is not None and peak is not None
         bound = np.empty(st.stat.shape[0])
         for which, limit in (("w", h), ("wheel", h), ("P", load), ("r", COORDINATE_BOUND)):
             bound[st.rows(which)] = limit
-        # Each row's maximum and minimum (columns 0, 1) and their times (4, 5), every row at once.
-        when = st.stat[:, 4:6]
+        # Each row's maximum and minimum and their times, every row at once.
+        when = st.stat[:, [STAT_T_MAX, STAT_T_MIN]]
         seen = ~np.isnan(when)  # a wheel never on the slab has no extreme
-        late = when[seen & ~(np.abs(st.stat[:, :2]) <= bound[:, None])].tolist()
+        late = when[seen & ~(np.abs(st.stat[:, [STAT_MAX, STAT_MIN]]) <= bound[:, None])].tolist()
         if not late:
             if np.isfinite(raw.q).all() and peak.bound <= h:
                 return

@@ -40,9 +40,10 @@ from pavedyn.integrators.jit import jit as _jit
 from pavedyn.integrators.jit import jit_borrow, jit_inline
 from pavedyn.integrators.specialised import loop
 
-# Observation statistics accumulated in the kernels, per quantity (rows: :func:`stat_rows`): [max, min,
-# ∫(f - f_ref) dt, ∫(f - f_ref)² dt, t of the max, t of the min] with trapezoid weights inside each
-# segment; the first of equal extremes is kept.
+# Observation statistics accumulated in the kernels, per quantity (rows: :func:`stat_rows`), in these
+# columns: max, min, ∫(f - f_ref) dt, ∫(f - f_ref)² dt, t of the max, t of the min, with trapezoid weights
+# inside each segment; the first of equal extremes is kept. Readers index by these names.
+STAT_MAX, STAT_MIN, STAT_SUM, STAT_SUM_SQ, STAT_T_MAX, STAT_T_MIN = range(6)
 N_STAT = 6
 
 # Steps between exact re-evaluations of the rotated x-factors (bounds the drift of the rotation to
@@ -246,12 +247,12 @@ def stat_rows(n_points, n_axles, n_dof):
 @jit_inline
 def extremes(stat, i, f, t):
     """Running max and min of row ``i`` (and their times ``t`` [s]; the first of equal ones is kept)."""
-    if f > stat[i, 0]:
-        stat[i, 0] = f
-        stat[i, 4] = t
-    if f < stat[i, 1]:
-        stat[i, 1] = f
-        stat[i, 5] = t
+    if f > stat[i, STAT_MAX]:
+        stat[i, STAT_MAX] = f
+        stat[i, STAT_T_MAX] = t
+    if f < stat[i, STAT_MIN]:
+        stat[i, STAT_MIN] = f
+        stat[i, STAT_T_MIN] = t
 
 
 @jit_inline
@@ -259,8 +260,8 @@ def accumulate(stat, i, f, ref, weight, t):
     """:func:`extremes` and the ``weight``-ed [s] sums of ``f - ref`` and of its square."""
     extremes(stat, i, f, t)
     g = f - ref
-    stat[i, 2] += weight * g
-    stat[i, 3] += weight * g * g
+    stat[i, STAT_SUM] += weight * g
+    stat[i, STAT_SUM_SQ] += weight * g * g
 
 
 @jit_inline
@@ -362,10 +363,10 @@ def observe_step(
 def new_stats(n_quantities):
     stat = np.zeros((n_quantities, N_STAT))
     for i in range(n_quantities):
-        stat[i, 0] = -np.inf
-        stat[i, 1] = np.inf
-        stat[i, 4] = np.nan
-        stat[i, 5] = np.nan
+        stat[i, STAT_MAX] = -np.inf
+        stat[i, STAT_MIN] = np.inf
+        stat[i, STAT_T_MAX] = np.nan
+        stat[i, STAT_T_MIN] = np.nan
     return stat
 
 

@@ -153,17 +153,17 @@ class PassageStats:
         """Largest value of each row of ``which`` (``"w"``: the observation points [m], ``"P"``: axle
         loads [N], ``"wheel"``: the deflection under each axle on the slab [m] (−inf for an axle never
         on it), ``"r"``: vehicle coordinates)."""
-        return self.stat[self.rows(which), 0].copy()
+        return self.stat[self.rows(which), kernels.STAT_MAX].copy()
 
     def minimum(self, which: str) -> NDArray[np.float64]:
-        return self.stat[self.rows(which), 1].copy()
+        return self.stat[self.rows(which), kernels.STAT_MIN].copy()
 
     def time_of_maximum(self, which: str) -> NDArray[np.float64]:
         """When each row of ``which`` reaches its maximum [s] (the first time; NaN if never observed)."""
-        return self.stat[self.rows(which), 4].copy()
+        return self.stat[self.rows(which), kernels.STAT_T_MAX].copy()
 
     def time_of_minimum(self, which: str) -> NDArray[np.float64]:
-        return self.stat[self.rows(which), 5].copy()
+        return self.stat[self.rows(which), kernels.STAT_T_MIN].copy()
 
     def mean(self, which: str) -> NDArray[np.float64]:
         """Time average of each row of ``which`` over the passage: ``"w"`` or ``"P"`` (the other rows
@@ -171,15 +171,16 @@ class PassageStats:
         if which not in ("w", "P"):
             raise ValueError(f"the kernels keep no averages of {which!r}, only of 'w' and 'P'")
         rows = self.rows(which)
-        return self.ref[rows] + self.stat[rows, 2] / self.duration
+        return self.ref[rows] + self.stat[rows, kernels.STAT_SUM] / self.duration
 
     def std(self, which: str) -> NDArray[np.float64]:
         """Time-weighted standard deviation of each row of ``which`` (as :meth:`mean`)."""
         self.mean(which)  # refuses the rows without sums
         rows = self.rows(which)
-        shifted = self.stat[rows, 2] / self.duration
+        shifted = self.stat[rows, kernels.STAT_SUM] / self.duration
+        squares = self.stat[rows, kernels.STAT_SUM_SQ]
         with np.errstate(over="ignore", invalid="ignore"):  # an overflowed passage: inf/nan, refused later
-            return np.asarray(np.sqrt(np.maximum(self.stat[rows, 3] / self.duration - shifted**2, 0.0)))
+            return np.asarray(np.sqrt(np.maximum(squares / self.duration - shifted**2, 0.0)))
 
     @property
     def airborne_s(self) -> NDArray[np.float64]:
@@ -195,11 +196,11 @@ class PassageStats:
     @property
     def w_mid_max(self) -> float:
         """Largest mid-slab deflection [m] (observation point 0), downwards positive."""
-        return float(self.stat[0, 0])
+        return float(self.stat[0, kernels.STAT_MAX])
 
     @property
     def w_mid_min(self) -> float:
-        return float(self.stat[0, 1])
+        return float(self.stat[0, kernels.STAT_MIN])
 
     @property
     def w_mid_mean(self) -> float:
@@ -540,7 +541,7 @@ def _raw(t, w, P, wu, r, seg, stat, status, run: _Setup, sched: Schedule) -> Raw
     q, q_at = run.q, run.q_at
     t = t - sched.kernel_shift  # the kernels' clock τ back to the passage's t, also for the extremes' times
     stat = stat.copy()
-    stat[:, 4:] -= sched.kernel_shift
+    stat[:, [kernels.STAT_T_MAX, kernels.STAT_T_MIN]] -= sched.kernel_shift
     if status >= 0:
         end = int(status) + 1
         n_q = 0 if q_at is None else int(np.count_nonzero(q_at >= 0))
