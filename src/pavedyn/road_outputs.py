@@ -283,8 +283,7 @@ def _static_ltes(
     the same for every passage of a study, so once per road and load."""
     out = []
     for i in range(len(basis.road.joints)):
-        # A nanometre inside: x_end − x_start of a later slab can round past its lx, off the slab.
-        x_end = basis.road.intervals[i][1] - 1e-9
+        x_end = basis.road.intervals[i][1]
         if patch is None:
             load = Load(G0, x_end, y)
         else:

@@ -47,6 +47,11 @@ FloatArray = NDArray[np.float64]
 MAX_ROAD_MODES = 4000
 """Most Σ M_i·N_i of a road: its eigenproblem is dense (4000² doubles are 128 MB; about 30 s)."""
 
+EDGE_ROUNDING = 1e-12
+"""How far outside a slab's interval, relative to the road's length, a point is still on its face: far
+above the rounding of a sum of lengths and gaps (an ulp, 2.2e-16, per term), far below any physical
+length (1e-10 m on a 100 m road)."""
+
 JOINT_QUADRATURE = 48
 """Gauss–Legendre points across a joint for the distributed interlock and damping (the face functions
 are products of N ≤ about 20 functions along y, exact to degree 95)."""
@@ -176,11 +181,14 @@ class Road:
 
     def slab_at(self, x: ArrayLike) -> NDArray[np.int64]:
         """Index of the slab each x [m] lies on, −1 in a gap or off the road (a face shared by two
-        slabs, gap 0, belongs to the first)."""
+        slabs, gap 0, belongs to the first). A point within rounding of a slab's face (EDGE_ROUNDING
+        of the road's length) is on that slab: the faces are sums of lengths and gaps, and the same
+        sum taken in another order can land an ulp outside."""
         xa = np.asarray(x, dtype=float)
         out = np.full(xa.shape, -1, dtype=np.int64)
+        tol = EDGE_ROUNDING * max(1.0, self.length)
         for i, (lo, hi) in reversed(list(enumerate(self.intervals))):
-            out[(xa >= lo) & (xa <= hi)] = i
+            out[(xa >= lo - tol) & (xa <= hi + tol)] = i
         return out
 
 
@@ -514,12 +522,15 @@ class RoadBasis:
         over a joint loads each slab with its own part (none falls into the gap)."""
         out = np.zeros(self.n_modes)
         items = as_loads(loads)
-        # A point force on a face shared by two slabs (gap 0) loads the first one only.
+        # A point force on a face shared by two slabs (gap 0) loads the first one only; one within
+        # rounding of its slab's face (Road.slab_at) is on the face.
         home = self.road.slab_at([ld.x for ld in items])
         for i, b in enumerate(self.slab_bases):
-            x0 = self.road.starts[i]
+            x0, lx = self.road.starts[i], self.road.slabs[i].plate.lx
             local = [
-                Load(ld.P, ld.x - x0, ld.y, ld.a, ld.b)
+                Load(ld.P, min(max(ld.x - x0, 0.0), lx), ld.y)
+                if ld.is_point
+                else Load(ld.P, ld.x - x0, ld.y, ld.a, ld.b)
                 for ld, at in zip(items, home, strict=True)
                 if not ld.is_point or at == i
             ]
