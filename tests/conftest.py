@@ -8,6 +8,7 @@ project's assumed set, read from the bundled preset.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -100,8 +101,9 @@ TATRA_LINEAR_DAMPED = replace(TATRA, f2=0.0)
 
 
 def vehicle_preset(name: str) -> dict[str, object]:
-    """The values of the bundled vehicle preset ``name`` (data/presets.toml), ``model`` left out."""
-    return {k: v for k, v in presets()[("vehicle", name)].values.items() if k != "model"}
+    """A copy of the values of the bundled vehicle preset ``name`` (data/presets.toml), ``model`` left
+    out."""
+    return {k: copy.deepcopy(v) for k, v in presets()[("vehicle", name)].values.items() if k != "model"}
 
 
 TATRA_ASSUMED = Tatra815Params(**vehicle_preset("tatra815-assumed"))  # type: ignore[arg-type]

@@ -8,14 +8,15 @@ first axle, a point (x, y) of a body with centre of mass (x_B, y_B) moves by hea
 
 from __future__ import annotations
 
-import tomllib
-from importlib import resources
+import copy
 from typing import Any
 
 import numpy as np
 import pytest
 from scipy import linalg
 
+from conftest import vehicle_preset
+from pavedyn.io.presets import presets
 from pavedyn.io.schema import MultibodySection, Tatra815Section
 from pavedyn.vehicles import (
     GRAVITY,
@@ -31,11 +32,10 @@ from pavedyn.vehicles import (
     tatra815,
 )
 
-PRESETS = tomllib.loads(resources.files("pavedyn.data").joinpath("presets.toml").read_text(encoding="utf-8"))
-
 
 def preset(name: str) -> dict[str, Any]:
-    return dict(PRESETS["vehicle"][name]["values"])
+    """A copy of the bundled preset's values, free to change (the package keeps its own)."""
+    return copy.deepcopy(presets()[("vehicle", name)].values)
 
 
 def multibody(name: str) -> VehicleModel:
@@ -43,7 +43,7 @@ def multibody(name: str) -> VehicleModel:
 
 
 def tatra_params(name: str = "tatra815-assumed") -> Tatra815Params:
-    return Tatra815Params(**{k: v for k, v in preset(name).items() if k != "model"})
+    return Tatra815Params(**vehicle_preset(name))  # type: ignore[arg-type]
 
 
 # ---------------------------------------------------------------------------------------------------
