@@ -1,4 +1,4 @@
-"""Shared data and closed forms of the physics tests (tests/test_physics_*.py).
+"""Shared data, case texts and closed forms of the tests (the physics tests, tests/test_physics_*.py, first).
 
 The slab is the paper's (section 4, docs/model.md#parameters-given-and-not-given). The Tatra 815 springs,
 dampers and lengths are not in the paper; those of ``TATRA`` are test data of a plausible size (b/s = 0.2553
