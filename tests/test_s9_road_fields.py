@@ -48,9 +48,9 @@ SPEC = StudySpec(
 )
 
 SUMMARY_INSTANT = 1e-3
-"""How far a slab's map may exceed its ``sigma_max_MPa_s<s>``: the summary searches the slab at one
-instant (that of the largest stress under a wheel), the map at every stored one (tests/test_fields.py's
-bound, the same search)."""
+"""How far a slab's map may exceed its ``sigma_max_MPa_s<s>``: the summary searches the slab at two
+instants (of the largest stress under a wheel and at the transverse edges), the map at every stored one
+(tests/test_fields.py's bound, the same search)."""
 
 
 def _road(n: int, joint: Joint) -> RoadBasis:

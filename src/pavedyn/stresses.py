@@ -17,8 +17,10 @@ at the probes; a passage then combines the tables with the loads P_j(t) at all s
 Each axle's contact patch is fixed: the given ``patch``, or the square of area G_j/p of its static load
 G_j (its share on each wheel path) and the tyre pressure p; a dynamic load changes the contact
 pressure, not the area. The largest stress over the slab is searched on a grid at the instant of the
-largest stress under a wheel, with the reference response there superposed from the same unit
-solutions the tables are built from (:func:`unit_solutions`), exact rather than interpolated in x.
+largest stress under a wheel and at that of the largest where the wheel paths meet the slab's
+transverse edges (a wheel rolling on or off the slab: :attr:`StressModel.edge_points`, tabulated like
+the probes), with the reference response there superposed from the same unit solutions the tables
+are built from (:func:`unit_solutions`), exact rather than interpolated in x.
 Deflections at the probes are observed in the integrators at every step, not here.
 :func:`moments_on_grid` is the one evaluation of the stress on a grid (the summary's search, the fields
 and the peak-stress map of :mod:`pavedyn.fields`); :func:`probe_stresses` the one at the probes.
@@ -87,7 +89,8 @@ class StressModel:
             ``margins``), shape (n_g,).
         under: reference moments (Mx, My, Mxy) [N·m/m per N] of a unit load of axle j at x_grid under
             axle l on path k, shape (n_axles, n_g, n_axles, n_paths, 3).
-        at_probes: the same at the probes, shape (n_axles, n_g, n_probes, 3).
+        at_probes: the same at the probes and then the ``edge_points``, shape
+            (n_axles, n_g, n_probes + n_edge_points, 3).
         margins: how far beyond the slab's ends each axle's centre still loads it [m], shape
             (n_axles,): 0 for point contact in the dynamics, half the patch length when the dynamics
             spread the load over the patch (:attr:`pavedyn.coupling.CoupledSystem.contact_patch`).
@@ -97,6 +100,9 @@ class StressModel:
         at_points_w: the reference deflection [m per N] of a unit load of axle j at x_grid at the
             ``deflection_points`` of :func:`stress_model` (a road's joint faces), shape
             (n_axles, n_g, n_points); None without them.
+        edge_points: where every wheel path meets the slab's transverse edges, (0, y) and (lx, y): a
+            slab's largest stress can come there while a wheel rolls on or off it, at another instant
+            than the largest under a wheel, so :func:`passage_stresses` searches that instant too.
     """
 
     basis: ModalBasis
@@ -111,6 +117,12 @@ class StressModel:
     margins: FloatArray
     axle_paths: tuple[tuple[float, ...], ...] | None = None
     at_points_w: FloatArray | None = None
+    edge_points: tuple[tuple[float, float], ...] = ()
+
+    @property
+    def points(self) -> tuple[tuple[float, float], ...]:
+        """The points of ``at_probes``: the probes, then the edge points."""
+        return self.probes + self.edge_points
 
     def paths_of(self, j: int) -> tuple[float, ...]:
         """The wheel paths y [m] between which axle j's load is split."""
@@ -259,8 +271,11 @@ def stress_model(
 
     n_ax, n_g = off.size, x_grid.size
     n_p = max(len(paths_of(j)) for j in range(n_ax)) if n_ax else len(paths_t)
+    every_path = sorted({y for j in range(n_ax) for y in paths_of(j)} or set(paths_t))
+    edge_points = tuple((xe, y) for y in every_path for xe in (0.0, plate.lx))
+    points = tuple(options.probes) + edge_points
     under = np.zeros((n_ax, n_g, n_ax, n_p, 3))
-    at_probes = np.zeros((n_ax, n_g, len(options.probes), 3))
+    at_probes = np.zeros((n_ax, n_g, len(points), 3))
     pts = np.asarray(deflection_points, dtype=float).reshape(-1, 2)
     at_w = np.zeros((n_ax, n_g, pts.shape[0]))
     XY = (static.fx.evaluate(pts[:, 0]), static.fy.evaluate(pts[:, 1]))
@@ -277,7 +292,7 @@ def stress_model(
             xe = np.clip(x_grid + off[j] - off[l], 0.0, plate.lx)
             for k, y in enumerate(paths_of(l)):
                 under[j, :, l, k] = np.stack(static.moments_paired(c, xe, np.full(n_g, y)), axis=-1)
-        for k, (xp, yp) in enumerate(options.probes):
+        for k, (xp, yp) in enumerate(points):
             at_probes[j, :, k] = np.stack(
                 static.moments_paired(c, np.full(n_g, xp), np.full(n_g, yp)), axis=-1
             )
@@ -285,7 +300,7 @@ def stress_model(
             at_w[j] = np.einsum("gij,ip,jp->gp", c, *XY, optimize=True)
     return StressModel(
         basis, static, paths_t, off, patches, options.probes, x_grid, under, at_probes, margins, own,
-        at_w if pts.shape[0] else None,
+        at_w if pts.shape[0] else None, edge_points,
     )  # fmt: skip
 
 
@@ -326,25 +341,34 @@ def moments_on_grid(
     return dyn[0] + ref[0], dyn[1] + ref[1], dyn[2] + ref[2]
 
 
+def point_stresses(
+    model: StressModel, q_rem: FloatArray, P: FloatArray, x: FloatArray, extra: FloatArray | None = None
+) -> FloatArray:
+    """Largest principal bottom-fibre stress σ1 [Pa] at every point of ``model.points`` (the probes,
+    then the edge points) and stored instant, (n_t, n_points): q_rem (n_t, n_modes) the dynamic
+    remainder, P and x (n_t, n_axles); ``extra`` (n_t, n_points, 3) reference moments [N·m/m] added (a
+    road's joints)."""
+    basis = model.basis
+    n_t = q_rem.shape[0]
+    s = np.zeros((n_t, len(model.points)))
+    if not model.points:
+        return s
+    ref = model.reference_moments(model.at_probes, P, x)  # (n_t, n_points, 3)
+    if extra is not None:
+        ref = ref + extra
+    for k, (xp, yp) in enumerate(model.points):
+        dyn = np.stack(basis.moments_paired(q_rem, np.full(n_t, xp), np.full(n_t, yp)), axis=-1)
+        s[:, k] = sigma_1(basis.plate.h, dyn + ref[:, k])
+    return s
+
+
 def probe_stresses(
     model: StressModel, q_rem: FloatArray, P: FloatArray, x: FloatArray, extra: FloatArray | None = None
 ) -> FloatArray:
-    """Largest principal bottom-fibre stress σ1 [Pa] at every probe and stored instant, (n_t, n_probes):
-    q_rem (n_t, n_modes) the dynamic remainder, P and x (n_t, n_axles); ``extra`` (n_t, n_probes, 3)
-    reference moments [N·m/m] added (a road's joints). (The probes' deflections are observed in the
+    """Largest principal bottom-fibre stress σ1 [Pa] at every probe and stored instant, (n_t, n_probes)
+    (:func:`point_stresses`' first columns). (The probes' deflections are observed in the
     integrators, at every step: :meth:`pavedyn.coupling.CoupledSystem.point_factors`.)"""
-    basis = model.basis
-    n_t = q_rem.shape[0]
-    s = np.zeros((n_t, len(model.probes)))
-    if not model.probes:
-        return s
-    ref_probe = model.reference_moments(model.at_probes, P, x)  # (n_t, n_probes, 3)
-    if extra is not None:
-        ref_probe = ref_probe + extra
-    for k, (xp, yp) in enumerate(model.probes):
-        dyn = np.stack(basis.moments_paired(q_rem, np.full(n_t, xp), np.full(n_t, yp)), axis=-1)
-        s[:, k] = sigma_1(basis.plate.h, dyn + ref_probe[:, k])
-    return s
+    return point_stresses(model, q_rem, P, x, extra)[:, : len(model.probes)]
 
 
 def passage_stresses(
@@ -391,18 +415,26 @@ def passage_stresses(
             s1 = sigma_1(plate.h, dyn + ref_under[:, l, k])
             under = np.where(on[:, l], np.maximum(under, s1), under)
     out: dict[str, float] = {}
-    i_max = int(np.argmax(under)) if np.isfinite(under).any() else 0
-    loads = model.patch_loads(P[i_max], x[i_max])
-    xg, yg = search_grid(plate, (static.M, static.N), None, loads)
-    at = slice(i_max, i_max + 1)
-    c_extra = None if extra is None else extra.coefficients(i_max)[None]
-    moments = tuple(m[0] for m in moments_on_grid(model, q_rem[at], P[at], x[at], xg, yg, c_extra))
-    peak = peak_of_moments(plate.h, xg, yg, *moments)
+    s = point_stresses(model, q_rem, P, x, None if extra is None else extra.probes)
+    # The slab is searched at the instant of the largest stress under a wheel and at that of the
+    # largest at its transverse edges on the wheel paths (a wheel rolling on or off it).
+    i_under = int(np.argmax(under)) if np.isfinite(under).any() else 0
+    n_pr = len(model.probes)
+    i_edge = int(np.argmax(s[:, n_pr:].max(axis=1))) if s.shape[1] > n_pr else i_under
+    peak = None
+    for i in dict.fromkeys((i_under, i_edge)):
+        xg, yg = search_grid(plate, (static.M, static.N), None, model.patch_loads(P[i], x[i]))
+        at = slice(i, i + 1)
+        c_extra = None if extra is None else extra.coefficients(i)[None]
+        moments = tuple(m[0] for m in moments_on_grid(model, q_rem[at], P[at], x[at], xg, yg, c_extra))
+        found = peak_of_moments(plate.h, xg, yg, *moments)
+        if peak is None or found.bottom > peak.bottom:
+            peak = found
+    assert peak is not None
     out["sigma_max_MPa"] = peak.bottom * 1e-6
     out["x_sigma_max_m"] = peak.x_bottom
     out["y_sigma_max_m"] = peak.y_bottom
-    s = probe_stresses(model, q_rem, P, x, None if extra is None else extra.probes)
-    for k in range(len(model.probes)):
+    for k in range(n_pr):
         out[f"sigma_max_MPa_p{k + 1}"] = float(np.max(s[:, k]) * 1e-6)
     return out
 
@@ -410,8 +442,8 @@ def passage_stresses(
 @dataclass(frozen=True)
 class _Extra:
     """Reference terms of a passage beyond one slab's tables (a road's joints): their moments under
-    the axles (n_t, n_axles, n_paths, 3) and at the probes (n_t, n_probes, 3) [N·m/m], and their
-    reference coefficients −Σ_a z_a(t)·fields_a (M, N) [m] at a stored instant."""
+    the axles (n_t, n_axles, n_paths, 3) and at the probes and edge points (n_t, n_points, 3)
+    [N·m/m], and their reference coefficients −Σ_a z_a(t)·fields_a (M, N) [m] at a stored instant."""
 
     under: FloatArray
     probes: FloatArray | None
@@ -434,7 +466,7 @@ class SlabJoints:
             spring (g_a its face function there, times ``sign``), (n_adj, M, N).
         along: the moments [N·m/m per N] of ``fields`` along each wheel path y on the slab model's
             x_grid (clipped to the slab), y → (n_adj, n_g, 3).
-        at_probes: their moments at the slab's probes, (n_adj, n_probes, 3).
+        at_probes: their moments at the slab model's probes and edge points, (n_adj, n_points, 3).
     """
 
     springs: NDArray[np.int64]
@@ -574,8 +606,8 @@ def _slab_joints(
     along = {}
     for y in sorted(paths):
         along[y] = np.stack([m[:, :, 0] for m in static.moments_grid(fields, xe, [y])], axis=-1)
-    at_probes = np.zeros((n, len(model.probes), 3))
-    for k, (xp, yp) in enumerate(model.probes):
+    at_probes = np.zeros((n, len(model.points), 3))
+    for k, (xp, yp) in enumerate(model.points):
         at_probes[:, k] = np.stack([m[:, 0, 0] for m in static.moments_grid(fields, [xp], [yp])], axis=-1)
     return SlabJoints(np.zeros(0, dtype=np.int64), np.array([f[2] for f in faces]), fields, along, at_probes)
 
@@ -642,7 +674,7 @@ def road_slab_terms(
         for l in range(x.shape[1]):  # noqa: E741
             for k, y in enumerate(sm.paths_of(l)):
                 under[:, l, k] = -np.einsum("ta,atc->tc", zs, _along(sm, sj.along[float(y)], xl[:, l]))
-        probes = -np.einsum("ta,apc->tpc", zs, sj.at_probes) if sm.probes else None
+        probes = -np.einsum("ta,apc->tpc", zs, sj.at_probes) if sm.points else None
         yield RoadSlabTerms(s, sm, x0, rem @ V.T, xl, _Extra(under, probes, zs, sj.fields))
 
 
