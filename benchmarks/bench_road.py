@@ -4,13 +4,14 @@ Runs the bundled case ``road`` as ``pavedyn run road`` would (5 slabs of [16, 10
 modes, patch contact, the modal integrator, 2 variants × 26 speeds, no stresses, one process), once
 with its kernel compiled beforehand and the system built (the figure the target is about: ≤ 30 s on
 one core), and reports the time of building the system (road eigenproblem, tables). Then the cost of
-one passage at 60 km/h on roads of 1, 2, 5 and 10 such slabs, per metre of road and per step: the
-modes and the tables grow with the slabs, the steps with the road's length, so the cost of a passage
-per metre of road should grow at most linearly with the slabs (each step costs O(modes)).
+one passage at 60 km/h on roads of 1, 2, 5 and 10 such slabs, in the whole road's modes (a step costs
+O(slabs), a passage O(slabs²)) and in the active window of slabs (``[road] window``, docs/road.md: a
+step costs O(window), a passage O(slabs)).
 
     .venv/bin/python benchmarks/bench_road.py
     .venv/bin/python benchmarks/bench_road.py --quick     # [6, 4] functions, one speed: runs the script
     .venv/bin/python benchmarks/bench_road.py --also 1e-4   # also the study at another dt, same run
+    .venv/bin/python benchmarks/bench_road.py --no-study    # only the cost against the slabs
 """
 
 from __future__ import annotations
@@ -20,8 +21,10 @@ import copy
 import time
 import tomllib
 
+import numpy as np
 import paper_case
 
+from pavedyn.integrators.arrays import slab_arrays
 from pavedyn.io.case import case_from_dict
 from pavedyn.io.presets import bundled_cases
 
@@ -45,16 +48,19 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="[6, 4] functions, one speed")
     ap.add_argument("--also", type=float, help="also time the study at this dt [s]")
     ap.add_argument("--no-slabs", action="store_true", help="skip the cost against the number of slabs")
+    ap.add_argument("--no-study", action="store_true", help="skip the bundled study (only the slabs' cost)")
+    ap.add_argument("--margin", type=int, default=1, help="the active window's margin [slabs]")
     args = ap.parse_args()
     print("machine:", paper_case.machine())
     modes = [6, 4] if args.quick else None
     speeds = [60.0] if args.quick else None
+    if args.no_study:
+        slabs_cost(modes, args.margin)
+        return
 
     case = road_case(5, modes, speeds)
     c0 = time.perf_counter()
     system = case.system()
-    from pavedyn.integrators.arrays import slab_arrays
-
     slab = slab_arrays(system)
     build = time.perf_counter() - c0
     print(
@@ -81,26 +87,54 @@ def main() -> None:
         )
     if args.no_slabs:
         return
+    slabs_cost(modes, args.margin)
 
-    print("\nslabs  modes  road [m]  build [s]  passage [s]  steps   µs/step  s per m of road")
-    base = None
+
+def slabs_cost(modes: list[int] | None, margin: int) -> None:
+    """One passage at 60 km/h (the study's integrator, states every output_dt, no post-processing) on
+    roads of 1, 2, 5 and 10 slabs: in the whole road's modes, and in the active window of ``margin``
+    slabs (``[road] window``): the build (the road's eigenproblem and tables; for the window the road's
+    eigenproblem and the windows' own), the passage's CPU time, its steps and µs per step. The kernels
+    are compiled (or loaded) by a first passage, not counted."""
+    from pavedyn.integrators.passage import integrate_modal
+    from pavedyn.integrators.window import integrate_windowed, segment_windows, window
+
+    print(
+        "\nslabs  modes  road [m]  steps | whole: build [s]  passage [s]  µs/step | window: largest  "
+        "build [s]  passage [s]  µs/step"
+    )
     for slabs in (1, 2, 5, 10):
         c = road_case(slabs, modes, [60.0])
-        c0 = time.perf_counter()
+        spec = c.study()
+        kept = {"dt_out": None, "store_q": True, "q_dt_out": spec.output_dt}
+        v = 60.0 / 3.6
+        c0 = time.process_time()
         s = c.system()
         slab_arrays(s)
-        built = time.perf_counter() - c0
-        c.run()  # compile / load this size's kernel
+        built = time.process_time() - c0
+        integrate_modal(s, v, None, spec.dt, **kept)  # compile / load this size's kernel
         p0 = time.process_time()
-        r = c.run()
-        cpu = (time.process_time() - p0) / len(r.passages)
-        steps = int(r.passages[0].summary["steps"])
-        length = s.basis.plate.lx
-        per_m = cpu / length
-        base = base or per_m
+        r = integrate_modal(s, v, None, spec.dt, **kept)
+        cpu = time.process_time() - p0
+        steps = int(r.stats.steps) if r.stats is not None else 0
+        cw = road_case(slabs, modes, [60.0])
+        c0 = time.process_time()
+        sw = cw.system()
+        _ = sw.basis.vectors  # the whole road's modes: the outputs read the states in them
+        wins = np.unique(segment_windows(sw, sw.schedule(v), margin), axis=0)
+        for a, b in wins:
+            window(sw, int(a), int(b))
+        built_w = time.process_time() - c0
+        largest = int(max(b - a + 1 for a, b in wins))
+        integrate_windowed(sw, v, None, spec.dt, margin=margin, **kept)  # compile / load
+        p0 = time.process_time()
+        rw = integrate_windowed(sw, v, None, spec.dt, margin=margin, **kept)
+        cpu_w = time.process_time() - p0
+        assert rw.stats is not None and int(rw.stats.steps) == steps
         print(
-            f"{slabs:5d}  {s.n_modes:5d}  {length:8.2f}  {built:9.1f}  {cpu:11.3f}  {steps:6d}  "
-            f"{1e6 * cpu / steps:7.1f}  {per_m:.4f} ({per_m / base:.2f}× one slab's)"
+            f"{slabs:5d}  {s.n_modes:5d}  {s.basis.plate.lx:8.2f}  {steps:5d} | {built:15.1f}  {cpu:11.3f}  "
+            f"{1e6 * cpu / steps:7.1f} | {largest:7d}  {built_w:9.1f}  {cpu_w:11.3f}  "
+            f"{1e6 * cpu_w / steps:7.1f}"
         )
 
 

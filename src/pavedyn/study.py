@@ -84,6 +84,9 @@ class StudySpec:
             Probes given only in ``stresses`` are taken from there.
         seeds: seeds of the random road profile (``[study] seeds``): every passage is repeated on each
             seed's realisation of the profile (:func:`run_study`); empty: the system's own surface.
+        window: over a road, integrate each passage in an active window of slabs, this many on either
+            side of those under the wheels (``[road] window``, :mod:`pavedyn.integrators.window`,
+            ``rk4`` and ``modal``); None: the whole road's modes.
     """
 
     speeds_kmh: tuple[float, ...]
@@ -100,6 +103,7 @@ class StudySpec:
     modal_states: bool = False
     probes: tuple[tuple[float, float], ...] = ()
     seeds: tuple[int, ...] = ()
+    window: int | None = None
     tasks: tuple[tuple[int, int], ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -247,6 +251,14 @@ def _integrate(
     }
     if every_step:
         kept |= {"dt_out": None, "q_dt_out": spec.output_dt}
+    from pavedyn.slab.road import RoadBasis
+
+    if spec.window is not None and spec.integrator != "scipy" and isinstance(system.basis, RoadBasis):
+        from pavedyn.integrators.window import integrate_windowed
+
+        return integrate_windowed(
+            system, speed, variant.r0, spec.dt, integrator=spec.integrator, margin=spec.window, **kept
+        )
     if spec.integrator == "rk4":
         return integrators.integrate_rk4(system, speed, variant.r0, spec.dt, **kept)
     if spec.integrator == "modal":

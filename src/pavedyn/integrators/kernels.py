@@ -400,6 +400,7 @@ def passage_rk4(
     surface=None,
     air=None,
     seg_tab=None,
+    y_end=None,
 ):
     """Fixed-step RK4 over the segments ``[breaks[s], breaks[s+1]]`` with ``seg_steps[s]`` steps each.
 
@@ -423,7 +424,9 @@ def passage_rk4(
     (:func:`pavedyn.integrators.arrays.surface_arrays`, None: flat); with ``air``
     (:func:`new_liftoff`) every grid point enters the lift-off accumulators (:func:`liftoff_step`).
     ``seg_tab`` (n_seg, n_axles) int64: each axle's table of a tabulated basis in each segment
-    (:func:`pavedyn.integrators.arrays.segment_tables`; None: table 0 for every axle).
+    (:func:`pavedyn.integrators.arrays.segment_tables`; None: table 0 for every axle). ``y_end``
+    (size of ``y0``): the state at the end of the last segment is written into it (a passage integrated
+    in pieces, :mod:`pavedyn.integrators.window`).
     """
     fv = veh.fv
     iv = veh.iv
@@ -517,6 +520,9 @@ def passage_rk4(
                 y, yt, k1, k2, k3, k4, h, Xh, dXh, X1, dX1, eps, v, fv, iv, Yc, omega2, inv_mass, damp,
                 friction_tanh, Pt, A, Ad, u, ud, s, t, sfg, sfz,
             )  # fmt: skip
+    if y_end is not None:
+        for l in range(ny):  # noqa: E741
+            y_end[l] = y[l]
     return t_out, w_out, P_out, wu_out, r_out, seg_out, stat, -1
 
 

@@ -273,13 +273,14 @@ def passage_modal(
     surface=None,
     air=None,
     seg_tab=None,
+    y_end=None,
 ):
     """One passage by exact modal propagation (module docstring); arguments as
     :func:`pavedyn.integrators.kernels.passage_rk4` (every axle on the same wheel paths: the
     y-factors ``Y`` (N,) are the first row of ``slab.Yc``), plus the per-segment coefficients of
     :func:`segment_coefficients` (``coefs`` (n_seg, M, N, N_COEF), ``contacts`` (n_seg, 4, 3, M)),
     the iteration's tolerance ``tol`` [N] and ``max_iter``; ``q_out``, ``q_every``, ``q_at``,
-    ``surface``, ``air`` and ``seg_tab`` as there (q row-major (M, N)).
+    ``surface``, ``air``, ``seg_tab`` and ``y_end`` as there (q row-major (M, N)).
 
     Returns (t, w, P, w_wheel, r, segment, stat, status, iterations): ``iterations`` = [total, max
     per step, steps that hit ``max_iter``].
@@ -462,4 +463,10 @@ def passage_modal(
                 yv[l] = y1[l]
             for j in range(na):
                 Pprev[j] = P0[j]
+    if y_end is not None:
+        for l in range(o_q):  # noqa: E741
+            y_end[l] = yv[l]
+        for l in range(M * N):  # noqa: E741
+            y_end[o_q + l] = q_flat[l]
+            y_end[o_q + M * N + l] = qd[l // N, l % N]
     return t_out, w_out, P_out, wu_out, r_out, seg_out, stat, -1, iters

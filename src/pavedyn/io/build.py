@@ -241,6 +241,7 @@ def build_study(model: CaseModel) -> StudySpec:
         modal_states=model.output.modal_states,
         probes=tuple((float(p[0]), float(p[1])) for p in model.output.probes),
         seeds=tuple(st.seeds or ()),
+        window=None if model.road is None else model.road.window,
     )
 
 

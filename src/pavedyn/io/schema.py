@@ -716,6 +716,16 @@ class _Road(_Declared):
             description="[road.joints]: every joint alike; or [[road.joints]], one table per joint in order"
         ),
     ] = JointSection()
+    window: Annotated[
+        int | None,
+        Field(
+            ge=1,
+            le=200,
+            description="integrate each passage in an active window of slabs: this many slabs on either side "
+            "of those under the wheels, in the window's own modes (docs/road.md, \"Active window\"; an "
+            "approximation: off by default); none: the whole road's modes",
+        ),
+    ] = None
 
 
 if TYPE_CHECKING:
