@@ -222,13 +222,17 @@ def integrate_windowed(
     max_iter: int = 20,
     specialise: bool = True,
     windows: NDArray[np.int64] | None = None,
+    slab_states: bool = False,
 ) -> RawPassage:
     """One passage over a road by ``integrator`` (``"modal"`` or ``"rk4"``, the arguments as
     :func:`pavedyn.integrators.passage.integrate_modal`'s and ``integrate_rk4``'s), integrated in the
     active window of slabs of each segment (module docstring; ``margin`` slabs either side). ``q`` (with
     ``store_q``) is in the whole road's modes. Where every segment's window is the whole road this is
     the ordinary integrator, exactly. ``windows`` (n_seg, 2): each segment's window (first, last slab)
-    instead of :func:`segment_windows`' (never the ordinary integrator then: the tests' handle)."""
+    instead of :func:`segment_windows`' (never the ordinary integrator then: the tests' handle).
+    ``slab_states``: ``q`` in the road's stacked slab coordinates p (n_q, Σ n_i), 0 outside the window,
+    instead of its modes: O(window) per state where the road's modes cost O(road) (the outputs read the
+    road's modes: this is for the benchmark's cost of the integration alone)."""
     if integrator not in ("modal", "rk4"):
         raise ValueError(f"integrate_windowed: integrator = {integrator!r}, must be 'modal' or 'rk4'")
     sched = system.schedule(speed)
@@ -240,8 +244,12 @@ def integrate_windowed(
     }  # fmt: skip
     if windows is None and np.all(wins[:, 0] == 0) and np.all(wins[:, 1] == n_slabs - 1):
         if integrator == "modal":
-            return integrate_modal(system, speed, r0, dt, tol=tol, max_iter=max_iter, **common)
-        return integrate_rk4(system, speed, r0, dt, **common)
+            raw = integrate_modal(system, speed, r0, dt, tol=tol, max_iter=max_iter, **common)
+        else:
+            raw = integrate_rk4(system, speed, r0, dt, **common)
+        if slab_states and raw.q is not None:
+            return replace(raw, q=raw.q @ system.basis.vectors.T)  # type: ignore[attr-defined]
+        return raw
 
     steps = sched.steps(dt)
     obs_every = _obs_every(dt, dt_out)
@@ -309,7 +317,12 @@ def integrate_windowed(
         pieces.append((t[:end] - shift, w[:end], P[:end], wu[:end], r[:end], seg[:end] + s0))
         if q_buf is not None and q_at is not None:
             got = q_at >= 0
-            qs.append(q_buf[got] @ win.to_road.T)
+            if slab_states:
+                p = np.zeros((int(np.count_nonzero(got)), whole.offsets[-1]))
+                p[:, win.rows] = win.to_slabs(q_buf[got])
+                qs.append(p)
+            else:
+                qs.append(q_buf[got] @ win.to_road.T)
             q_ats.append(q_at[got] + n_obs)
         if status >= 0:
             failed_at = n_obs + int(status)
