@@ -96,14 +96,16 @@ def slabs_cost(modes: list[int] | None, margin: int) -> None:
     slabs (``[road] window``): the build (the road's eigenproblem and tables; for the window the road's
     eigenproblem and the windows' own), the passage's CPU time, its steps and µs per step; and the
     window's passage with its states left in the slabs' coordinates (``slab_states``: O(window) per
-    state, where mapping them to the road's modes for the outputs costs O(road)). The kernels are
+    state, where mapping them to the road's modes for the outputs costs O(road)), and with no states
+    stored (the integration alone). The kernels are
     compiled (or loaded) by a first passage, not counted."""
     from pavedyn.integrators.passage import integrate_modal
     from pavedyn.integrators.window import integrate_windowed, segment_windows, window
 
     print(
         "\nslabs  modes  road [m]  steps | whole: build [s]  passage [s]  µs/step | window: largest  "
-        "build [s]  passage [s]  µs/step | states in slab coordinates: passage [s]  µs/step"
+        "build [s]  passage [s]  µs/step | states in slab coordinates: passage [s]  µs/step | no states: "
+        "passage [s]  µs/step"
     )
     for slabs in (1, 2, 5, 10):
         c = road_case(slabs, modes, [60.0])
@@ -135,11 +137,16 @@ def slabs_cost(modes: list[int] | None, margin: int) -> None:
         p0 = time.process_time()
         integrate_windowed(sw, v, None, spec.dt, margin=margin, slab_states=True, **kept)
         cpu_p = time.process_time() - p0
+        integrate_windowed(sw, v, None, spec.dt, margin=margin, dt_out=None)  # its own kernel: no q_out
+        p0 = time.process_time()
+        integrate_windowed(sw, v, None, spec.dt, margin=margin, dt_out=None)
+        cpu_n = time.process_time() - p0
         assert rw.stats is not None and int(rw.stats.steps) == steps
         print(
             f"{slabs:5d}  {s.n_modes:5d}  {s.basis.plate.lx:8.2f}  {steps:5d} | {built:15.1f}  {cpu:11.3f}  "
             f"{1e6 * cpu / steps:7.1f} | {largest:7d}  {built_w:9.1f}  {cpu_w:11.3f}  "
-            f"{1e6 * cpu_w / steps:7.1f} | {cpu_p:11.3f}  {1e6 * cpu_p / steps:7.1f}"
+            f"{1e6 * cpu_w / steps:7.1f} | {cpu_p:11.3f}  {1e6 * cpu_p / steps:7.1f} | {cpu_n:11.3f}  "
+            f"{1e6 * cpu_n / steps:7.1f}"
         )
 
 

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from functools import cached_property
 from itertools import pairwise
 from typing import Any, Literal
 
@@ -123,8 +124,13 @@ class Window:
 
     def from_slabs(self, p: F64) -> F64:
         """The projection q = V_wᵀ·M_w·p/m_w of slab coordinates p (…, n_rows) on the window's modes."""
+        return np.asarray(p @ self.projection, dtype=float)
+
+    @cached_property
+    def projection(self) -> F64:
+        """M_w·V_w/m_w (n_rows, n_modes): :meth:`from_slabs`' matrix."""
         b = self.basis
-        return np.asarray((p * b.slab_masses) @ b.vectors / b.road_mass, dtype=float)
+        return np.ascontiguousarray(b.slab_masses[:, None] * b.vectors / b.road_mass)
 
 
 def _shared(system: CoupledSystem, road: Road) -> tuple[RoadBasis, CoupledSystem]:
