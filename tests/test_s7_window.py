@@ -179,3 +179,21 @@ def test_the_case_key(tmp_path: Path) -> None:
         assert run.returncode == 2, run.stderr
         assert f"road.window = {bad!r}" in run.stderr
         assert not out.exists()
+
+
+def test_a_study_passage_in_the_window_over_isolated_slabs() -> None:
+    # Through the study (run_passage: the per-slab and per-joint columns from the states mapped to the
+    # whole road's modes): with k = 0 the window cuts nothing a column sees.
+    from pavedyn.study import run_passage
+
+    data = _data(3, k0=True)
+    case = case_from_dict(data, "k0")
+    system, spec = case.system(), case.study()
+    variant = spec.variants[0]
+    a = run_passage(system, spec, variant, 80.0).summary
+    b = run_passage(system, replace(spec, window=1), variant, 80.0).summary
+    assert set(a) == set(b)
+    checked = [k for k in a if k.startswith(("w_wheel_max_mm_s", "P_peak", "dF", "w_max_mm_s", "lte_j"))]
+    assert len(checked) >= 3 + 3 + 2
+    for k in checked:
+        assert abs(float(b[k]) - float(a[k])) <= 1e-9 * max(abs(float(a[k])), 1e-12), k
