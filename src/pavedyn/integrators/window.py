@@ -243,6 +243,9 @@ def integrate_windowed(
         raise ValueError(f"integrate_windowed: integrator = {integrator!r}, must be 'modal' or 'rk4'")
     sched = system.schedule(speed)
     wins = segment_windows(system, sched, margin) if windows is None else np.asarray(windows, dtype=np.int64)
+    n_seg = sched.breaks.size - 1
+    if wins.shape != (n_seg, 2):
+        raise ValueError(f"windows must have shape ({n_seg}, 2) (one per segment), got {wins.shape}")
     n_slabs = len(system.basis.road.slabs)  # type: ignore[attr-defined]
     common: dict[str, Any] = {
         "dt_out": dt_out, "store_q": store_q, "q_dt_out": q_dt_out, "specialise": specialise,
