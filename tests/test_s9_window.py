@@ -58,3 +58,111 @@ def test_a_window_of_the_whole_road_is_damped_as_the_road() -> None:
     whole = slab_arrays(s)
     np.testing.assert_allclose(w.slab.damp, whole.damp, rtol=1e-12, atol=0.0)
     np.testing.assert_allclose(w.slab.omega2, whole.omega2, rtol=1e-12, atol=0.0)
+
+
+# -- the outputs read in each window's own modes (linear end to end) ----------------------------------
+
+V = 80.0 / 3.6
+
+
+def _system(slabs: int, **joints: float):  # type: ignore[no-untyped-def]
+    """The bundled road (dowelled joints, or ``joints`` instead) with [6, 4] functions per slab."""
+    data = copy.deepcopy(tomllib.loads(bundled_cases()["road"]))
+    data["road"]["slabs"] = slabs
+    data["slab"]["modes"] = [6, 4]
+    if joints:
+        data["road"]["joints"] = dict(joints)
+    return case_from_dict(data, f"road-{slabs}")
+
+
+def _study_raw(system, windows=None, margin: int = 1):  # type: ignore[no-untyped-def]
+    """A passage stored as a study stores it (every step observed, a state every 1 ms), in the windows
+    given (or of ``margin``), its states in the windows' modes."""
+    from pavedyn.integrators.window import integrate_windowed
+
+    return integrate_windowed(
+        system, V, None, 1e-3, windows=windows, margin=margin, store_q=True, q_dt_out=1e-3, road_states=False
+    )
+
+
+def _assert_outputs_equal(system, mine, theirs, rtol: float, same_modes: bool) -> None:  # type: ignore[no-untyped-def]
+    """The window's outputs (``mine``) against those of the states in the road's modes (``theirs``);
+    ``same_modes``: the window's modes are the road's (a window of the whole road)."""
+    from pavedyn.integrators.window import window_peak, window_state_outputs
+    from pavedyn.road_outputs import state_outputs
+    from pavedyn.slab.deflection import peak_deflection
+
+    assert theirs.q is not None
+    pa, pb = peak_deflection(system.basis, theirs.q), window_peak(system, mine)
+    assert abs(pb.w - pa.w) <= rtol * pa.w and pb.index == pa.index and (pb.x, pb.y) == (pa.x, pa.y)
+    # The bound Σ_k |q_k|·max |φ_k| depends on the modes it is taken in: equal in the same ones.
+    assert pb.bound >= pb.w and (not same_modes or abs(pb.bound - pa.bound) <= 1e-9 * pa.bound)
+    a, b = state_outputs(system, theirs), window_state_outputs(system, mine)
+    np.testing.assert_allclose(b.lte, a.lte, rtol=rtol, atol=0.0)
+    np.testing.assert_array_equal(b.map.t, a.map.t)
+    np.testing.assert_array_equal(b.map.x, a.map.x)
+    assert np.max(np.abs(b.map.w - a.map.w)) <= 1e-6 * np.max(np.abs(a.map.w))  # float32
+
+
+def test_a_whole_road_window_through_the_windows_outputs_is_the_whole_road() -> None:
+    from pavedyn.integrators.passage import integrate_modal
+    from pavedyn.integrators.window import WindowedPassage, window_state_outputs
+    from pavedyn.road_outputs import state_outputs
+
+    s = _system(3).system()
+    n_seg = s.schedule(V).breaks.size - 1
+    b = _study_raw(s, windows=np.tile([0, 2], (n_seg, 1)))
+    assert isinstance(b, WindowedPassage) and b.q is None and len(b.runs) == 1
+    a = integrate_modal(s, V, None, 1e-3, store_q=True, q_dt_out=1e-3)
+    _assert_outputs_equal(s, b, a, 1e-9, True)
+    sa, sb = state_outputs(s, a), window_state_outputs(s, b)
+    assert np.all(sa.shear > 0.0) and np.all(sa.dowel > 0.0)
+    np.testing.assert_allclose(sb.shear, sa.shear, rtol=1e-9, atol=0.0)
+    np.testing.assert_allclose(sb.dowel, sa.dowel, rtol=1e-9, atol=0.0)
+
+
+def test_the_windows_outputs_equal_those_of_its_states_in_the_roads_modes() -> None:
+    # Over dowelled slabs, four windows: the largest deflection, the LTEs and the map read in each
+    # window's modes equal those of the same states mapped to the road's modes (q_road = to_road·q_w,
+    # 0 on the slabs outside the window). The joints' shear differs only by the joints at a window's
+    # ends, which the window's sub-road has no spring for and the mapped states give k·w_face: never more.
+    from pavedyn.integrators.window import window_state_outputs
+    from pavedyn.road_outputs import state_outputs
+
+    s = _system(4).system()
+    b = _study_raw(s)
+    assert len({r.window.first for r in b.runs} | {r.window.last for r in b.runs}) >= 3
+    mapped = b.in_road_modes()
+    _assert_outputs_equal(s, b, mapped, 1e-9, False)
+    sa, sb = state_outputs(s, mapped), window_state_outputs(s, b)
+    assert np.all(sb.shear > 0.0) and np.all(sb.shear <= sa.shear * (1.0 + 1e-9))
+    assert np.all(sb.dowel <= sa.dowel * (1.0 + 1e-9))
+
+
+def test_a_study_passage_over_isolated_slabs_in_the_window_reads_the_whole_roads_values() -> None:
+    # k = 0: the window cuts nothing (tests/test_s7_window.py); through run_passage, whose outputs read
+    # the windows' states in their own modes, every column and the map equal the whole road's.
+    from dataclasses import replace
+
+    from pavedyn.study import run_passage
+
+    case = _system(3, k=0.0)
+    system, spec = case.system(), case.study()
+    variant = spec.variants[0]
+    a = run_passage(system, spec, variant, 80.0, histories=False)
+    b = run_passage(system, replace(spec, window=1), variant, 80.0, histories=False)
+    assert set(a.summary) == set(b.summary)
+    for k in ("w_slab_max_mm", "w_wheel_max_mm_s3", "w_max_mm_s2", "lte_j1", "lte_j2", "dF3_kN"):
+        assert abs(float(b.summary[k]) - float(a.summary[k])) <= 1e-9 * abs(float(a.summary[k])), k
+    # The map, on each instant's window: slab 1, dropped while it still vibrates, is 0 after it left.
+    from pavedyn.integrators.window import segment_windows
+
+    assert a.road is not None and b.road is not None
+    ma, mb = a.road.map, b.road.map
+    sched = system.schedule(80.0 / 3.6)
+    wins = segment_windows(system, sched, 1)
+    seg = np.clip(np.searchsorted(sched.breaks, ma.t, side="right") - 1, 0, wins.shape[0] - 1)
+    on = system.basis.road.slab_at(ma.x)
+    inside = (on[None, :] >= wins[seg, 0][:, None]) & (on[None, :] <= wins[seg, 1][:, None])
+    assert np.max(np.abs(mb.w - ma.w)[inside]) <= 1e-6 * np.max(np.abs(ma.w))
+    assert np.max(np.abs(mb.w[~inside])) == 0.0 and np.max(np.abs(ma.w[~inside])) > 0.0

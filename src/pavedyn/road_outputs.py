@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pavedyn.slab.loads import Load
-from pavedyn.slab.road import RoadBasis, static_lte
+from pavedyn.slab.road import Road, RoadBasis, static_lte
 
 if TYPE_CHECKING:
     from pavedyn.coupling import CoupledSystem, Schedule
@@ -128,11 +128,13 @@ def joint_ltes(
     (n, n_modes) at t [s] (:func:`states_at`), (n_joints,)."""
     q_at = states_at(t, q, lte_instants(system, basis, sched))
     y = first_path(system)
-    out = np.empty(len(basis.road.joints))
-    for i in range(out.size):
-        wa, wl = basis.face_deflections(q_at[i], i, y)
-        out[i] = float(wl / wa)
-    return out
+    return np.array([joint_lte(basis, q_at[i], i, y) for i in range(len(basis.road.joints))])
+
+
+def joint_lte(basis: RoadBasis, q: FloatArray, joint: int, y: float) -> float:
+    """w(leave face)/w(approach face) of joint ``joint`` on the path y [m] in the state q (n_modes,)."""
+    wa, wl = basis.face_deflections(q, joint, y)
+    return float(wl / wa)
 
 
 def joint_points(basis: RoadBasis, joint: int) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -248,29 +250,46 @@ def probe_maxima(basis: RoadBasis, probes: Sequence[tuple[float, float]], w_max:
     return out
 
 
+def map_x(road: Road) -> FloatArray:
+    """The space–time map's points x [m] along the road, every :data:`MAP_SPACING_M`."""
+    return np.linspace(0.0, road.length, int(np.ceil(road.length / MAP_SPACING_M)) + 1)
+
+
 @cache
 def _map_table(basis: RoadBasis, y: float) -> tuple[FloatArray, FloatArray]:
     """The space–time map's points x [m] along the road and the modes there on the path y [m],
     (n_modes, n_x), once per road and path."""
-    x = np.linspace(0.0, basis.road.length, int(np.ceil(basis.road.length / MAP_SPACING_M)) + 1)
+    x = map_x(basis.road)
     phi, _ = basis.path_table(y, x)
     return x, phi
+
+
+def map_instants(n: int) -> IntArray:
+    """Which of n stored states the space–time map keeps: at most :data:`MAP_MAX_INSTANTS`, evenly."""
+    return np.unique(np.linspace(0, n - 1, min(n, MAP_MAX_INSTANTS)).round().astype(int))
 
 
 def road_map(basis: RoadBasis, y: float, t: FloatArray, q: FloatArray, x_front: FloatArray) -> RoadMap:
     """The space–time map (:class:`RoadMap`) on the path y [m] of the stored states q (n, n_modes) at t
     [s], the first axle then at x_front [m] (n,); at most :data:`MAP_MAX_INSTANTS` of them, evenly."""
-    keep = np.unique(np.linspace(0, t.size - 1, min(t.size, MAP_MAX_INSTANTS)).round().astype(int))
-    road = basis.road
+    keep = map_instants(t.size)
     x, phi = _map_table(basis, float(y))
+    return kept_map(basis.road, y, t[keep], q[keep] @ phi, x_front[keep], x)
+
+
+def kept_map(
+    road: Road, y: float, t: FloatArray, w: FloatArray, x_front: FloatArray, x: FloatArray
+) -> RoadMap:
+    """The :class:`RoadMap` of the deflections w [m] (n_kept, n_x) at the points x [m] (:func:`map_x`)
+    and the kept instants t [s] (:func:`map_instants`), the first axle then at x_front [m]."""
     gaps = tuple((hi, lo) for (_, hi), (lo, _) in zip(road.intervals[:-1], road.intervals[1:], strict=True))
     return RoadMap(
-        t=t[keep].copy(),
+        t=t.copy(),
         x=x,
-        w=(q[keep] @ phi).astype(np.float32),
+        w=w.astype(np.float32),
         y=y,
         gaps=gaps,
-        x_front=np.asarray(x_front[keep], dtype=float),
+        x_front=np.asarray(x_front, dtype=float),
     )
 
 
@@ -293,18 +312,44 @@ def _static_ltes(
     return tuple(out)
 
 
+@dataclass(frozen=True)
+class StateOutputs:
+    """What a passage's stored modal states give (:func:`state_outputs`): each joint's LTE, largest
+    shear per metre [N/m] and largest dowel force [N], (n_joints,) each, and the space–time map."""
+
+    lte: FloatArray
+    shear: FloatArray
+    dowel: FloatArray
+    map: RoadMap
+
+
+def state_outputs(system: CoupledSystem, raw: RawPassage) -> StateOutputs:
+    """:class:`StateOutputs` from the stored states in the road's modes (``raw.q``)."""
+    basis = system.basis
+    assert isinstance(basis, RoadBasis) and raw.q is not None and raw.q_index is not None
+    sched = raw.schedule
+    t_q, q = raw.t[raw.q_index], raw.q
+    lte = joint_ltes(system, basis, sched, t_q, q)
+    shear, dowel = joint_shear_extremes(basis, q)
+    front = sched.positions(t_q, system.vehicle.offsets[:1])[:, 0]
+    return StateOutputs(lte, shear, dowel, road_map(basis, first_path(system), t_q, q, front))
+
+
 def passage_road_outputs(
     system: CoupledSystem,
     raw: RawPassage,
     probes: Sequence[tuple[float, float]],
+    states: StateOutputs | None = None,
 ) -> tuple[dict[str, float], RoadPassage]:
     """The summary columns of a passage over a road (docs/case-files.md: ``w_wheel_max_mm_s<i>``,
     ``w_probe_max_mm_s<i>``, ``lte_j<i>``, ``joint_shear_max_kN_per_m_j<i>``, ``dowel_force_max_kN_j<i>``)
-    and its :class:`RoadPassage`. ``raw``: the passage with its statistics and stored modal states."""
+    and its :class:`RoadPassage`. ``raw``: the passage with its statistics and stored modal states;
+    ``states``: what those give, if already taken (an active window's, from its own modes:
+    :func:`pavedyn.integrators.window.window_state_outputs`), else :func:`state_outputs`."""
     basis = system.basis
     assert isinstance(basis, RoadBasis)
     st = raw.stats
-    assert st is not None and raw.q is not None and raw.q_index is not None
+    assert st is not None and raw.q_index is not None
     sched = raw.schedule
     offsets = system.vehicle.offsets
     out: dict[str, float] = {}
@@ -333,15 +378,12 @@ def passage_road_outputs(
         for s, v in enumerate(at, start=1):
             out[f"w_probe_max_mm_s{s}"] = float(v * 1e3)
     # Per joint: LTE as the first axle reaches the joint, the largest shear over the stored states.
-    t_q, q = raw.t[raw.q_index], raw.q
-    lte = joint_ltes(system, basis, sched, t_q, q)
+    got = state_outputs(system, raw) if states is None else states
     y = first_path(system)
-    shear, dowel = joint_shear_extremes(basis, q)
     G0 = float(system.vehicle.G[0]) / len(system.contact_paths[0])
     for i in range(len(basis.road.joints)):
-        out[f"lte_j{i + 1}"] = float(lte[i])
-        out[f"joint_shear_max_kN_per_m_j{i + 1}"] = float(shear[i] * 1e-3)
-        out[f"dowel_force_max_kN_j{i + 1}"] = float(dowel[i] * 1e-3)
+        out[f"lte_j{i + 1}"] = float(got.lte[i])
+        out[f"joint_shear_max_kN_per_m_j{i + 1}"] = float(got.shear[i] * 1e-3)
+        out[f"dowel_force_max_kN_j{i + 1}"] = float(got.dowel[i] * 1e-3)
     lte_static = _static_ltes(basis, G0, y, system.contact_patch)
-    m = road_map(basis, y, t_q, q, sched.positions(t_q, offsets[:1])[:, 0])
-    return out, RoadPassage(lte_static=lte_static, map=m)
+    return out, RoadPassage(lte_static=lte_static, map=got.map)

@@ -33,6 +33,7 @@ if TYPE_CHECKING:
     from pavedyn.coupling import CoupledSystem
     from pavedyn.fields import PassageStates
     from pavedyn.integrators import RawPassage
+    from pavedyn.integrators.window import WindowedPassage
     from pavedyn.slab.deflection import PeakDeflection
     from pavedyn.stresses import RoadStressModel, StressModel, StressOptions
 
@@ -176,8 +177,19 @@ def run_passage(
     points = 1 + len(spec.probes)
     if middles:  # the histories, stresses and probe columns see the case's own points only
         raw = replace(raw, w=raw.w[:, :points], points=raw.points[:points])
-    assert raw.q is not None
-    peak = peak_deflection(system.basis, raw.q) if raw.failed_at is None else None
+    windowed = _windowed(raw)
+    if windowed is not None and (spec.stresses is not None or stresses is not None or spec.modal_states):
+        raw = windowed = windowed.in_road_modes()  # the stresses and states read the road's modes
+    assert raw.q is not None or windowed is not None
+    if raw.failed_at is not None:
+        peak = None
+    elif windowed is not None:  # in each window's modes (docs/road.md, "Active window")
+        from pavedyn.integrators.window import window_peak
+
+        peak = window_peak(system, windowed)
+    else:
+        assert raw.q is not None
+        peak = peak_deflection(system.basis, raw.q)
     _check_states(system, raw, peak, variant, speed_kmh)
     assert raw.stats is not None and peak is not None
     result = PassageResult.from_raw(
@@ -216,7 +228,12 @@ def run_passage(
     if on_road:  # per slab and per joint (docs/road.md)
         from pavedyn.road_outputs import passage_road_outputs
 
-        columns, road = passage_road_outputs(system, raw, spec.probes)
+        from_states = None
+        if windowed is not None:
+            from pavedyn.integrators.window import window_state_outputs
+
+            from_states = window_state_outputs(system, windowed)
+        columns, road = passage_road_outputs(system, raw, spec.probes, from_states)
         summary.update(columns)
         result = replace(result, road=road)
     if spec.quasi_static:
@@ -262,8 +279,9 @@ def _integrate(
         from pavedyn.integrators.window import integrate_windowed
 
         return integrate_windowed(
-            system, speed, variant.r0, spec.dt, integrator=spec.integrator, margin=spec.window, **kept
-        )
+            system, speed, variant.r0, spec.dt, integrator=spec.integrator, margin=spec.window,
+            road_states=False, **kept,
+        )  # fmt: skip
     if spec.integrator == "rk4":
         return integrators.integrate_rk4(system, speed, variant.r0, spec.dt, **kept)
     if spec.integrator == "modal":
@@ -308,6 +326,15 @@ COORDINATE_BOUND = 1.0
 the vehicle models are linear, for small excursions (suspension travel is a few centimetres)."""
 
 
+def _windowed(raw: RawPassage) -> WindowedPassage | None:
+    """``raw`` if integrated in an active window with its states in the windows' modes, else None."""
+    if raw.q is not None:
+        return None
+    from pavedyn.integrators.window import WindowedPassage
+
+    return raw if isinstance(raw, WindowedPassage) else None
+
+
 def _check_states(
     system: CoupledSystem,
     raw: RawPassage,
@@ -329,7 +356,7 @@ def _check_states(
         t_fail = float(raw.t[raw.failed_at])
     else:
         st = raw.stats
-        assert st is not None and raw.q is not None and raw.q_index is not None and peak is not None
+        assert st is not None and raw.q_index is not None and peak is not None
         bound = np.empty(st.stat.shape[0])
         for which, limit in (("w", h), ("wheel", h), ("P", load), ("r", COORDINATE_BOUND)):
             bound[st.rows(which)] = limit
@@ -338,9 +365,15 @@ def _check_states(
         seen = ~np.isnan(when)  # a wheel never on the slab has no extreme
         late = when[seen & ~(np.abs(st.stat[:, :2]) <= bound[:, None])].tolist()
         if not late:
-            if np.isfinite(raw.q).all() and peak.bound <= h:
+            windowed = _windowed(raw)
+            if windowed is not None:
+                finite = windowed.finite_states()
+            else:
+                assert raw.q is not None
+                finite = np.asarray(np.isfinite(raw.q).all(axis=1))
+            if finite.all() and peak.bound <= h:
                 return
-            bad_q = ~(np.isfinite(raw.q).all(axis=1))
+            bad_q = ~finite
             late = [float(raw.t[raw.q_index[np.argmax(bad_q)]]) if bad_q.any() else float("nan")]
         t_fail = min(late)
     raise NumericalBlowUpError(

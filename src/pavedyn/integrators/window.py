@@ -13,10 +13,16 @@ for the slabs entering (at rest), projected on the new window's modes q' = V_w'�
 the window keeps all its modes, which span its slabs' Ritz space). A slab left behind is dropped with
 its remaining vibration, which would act on the window only through one joint: the approximation.
 
-Stored states are mapped to the whole road's modes, q_road = Vᵀ·M·E·V_w·q_w/m_road (exact in the Ritz
-space; E puts the window's slabs in the road's stacked coordinates), so every output reads them as a
-whole-road passage's. The statistics of the pieces are merged as one passage's; the observation points
-(the middle, probes, each slab's middle) are observed in the window's modes, 0 on a slab outside it.
+The stored states stay in their windows' modes (:class:`WindowedPassage`, one :class:`WindowRun` per
+run of segments with one window), and the outputs a study passage reads from them are linear in q:
+L·q_road = (L·E·V_w)·q_w, so each is evaluated in the window's own modes through that window's small
+maps (:func:`window_peak`: the road's largest deflection on its search grid; :func:`window_state_outputs`:
+the joints' LTE, shear and dowel forces, the space–time map), O(window) per state. Only what needs the
+whole road's modes (the stresses, the modal states of the histories) maps them,
+q_road = Vᵀ·M·E·V_w·q_w/m_road (exact in the Ritz space; E puts the window's slabs in the road's
+stacked coordinates; :meth:`WindowedPassage.in_road_modes`), O(window × road) per state. The statistics
+of the pieces are merged as one passage's; the observation points (the middle, probes, each slab's
+middle) are observed in the window's modes, 0 on a slab outside it.
 
 The kernels are the ordinary ones, called once per run of segments with one window (their ``y_end``
 returns the state at the run's end); each window size compiles its kernel once per machine. Windows of
@@ -25,7 +31,7 @@ equal sub-roads (the same slabs and joints) share their eigenproblem and tables,
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property
 from itertools import pairwise
@@ -48,6 +54,18 @@ from pavedyn.integrators.passage import (
     modal_coefficients,
     point_names,
 )
+from pavedyn.road_outputs import (
+    StateOutputs,
+    first_path,
+    joint_lte,
+    joint_shear_extremes,
+    kept_map,
+    lte_instants,
+    map_instants,
+    map_x,
+    states_at,
+)
+from pavedyn.slab.deflection import PeakDeflection, peak_search, slab_grid
 from pavedyn.slab.road import Road, RoadBasis
 
 F64 = NDArray[np.float64]
@@ -104,7 +122,7 @@ class Window:
         slab: the kernels' arrays: the sub-road's tables shifted to the window's place, ``tab_of``
             indexed by the whole road's loaded intervals (−1 for those outside the window).
         rows: the window's slice of the whole road's stacked slab coordinates.
-        to_road: (n_road_modes, n_window_modes): q_road = to_road·q_w (module docstring).
+        whole: the whole road's basis.
     """
 
     first: int
@@ -112,7 +130,34 @@ class Window:
     basis: RoadBasis
     slab: SlabArrays
     rows: slice
-    to_road: F64
+    whole: RoadBasis
+
+    @cached_property
+    def to_road(self) -> F64:
+        """(n_road_modes, n_window_modes): q_road = to_road·q_w (module docstring; needs the whole road's
+        modes, built on first use)."""
+        V, b = self.whole.vectors, self.basis
+        m = (V[self.rows].T * self.whole.slab_masses[self.rows][None, :]) @ b.vectors / self.whole.road_mass
+        return np.ascontiguousarray(m)
+
+    def road_shapes(self, x: F64, y: F64, path: bool = False) -> F64:
+        """The window's modes at road points (x, y) [m] (n,), (n_modes, n): 0 on a slab outside the
+        window and in the gaps; each point on the slab the whole road puts it on, in that slab's own
+        coordinates (no rounding of the window's own slab positions). ``path``: y is one wheel path
+        (a scalar) and the values come from the slabs' ``path_table``, as the road's space–time map."""
+        whole, b = self.whole, self.basis
+        out = np.zeros((b.n_modes, x.size))
+        on = whole.road.slab_at(x)
+        for i in range(self.first, self.last + 1):
+            m = on == i
+            if not m.any():
+                continue
+            k = i - self.first
+            sb = b.slab_bases[k]
+            local = x[m] - whole.road.starts[i]
+            phi = sb.path_table(float(y), local)[0] if path else sb.shapes_at(local, y[m])
+            out[:, m] = b.vectors[b.offsets[k] : b.offsets[k + 1]].T @ phi
+        return out
 
     @property
     def n_modes(self) -> int:
@@ -172,9 +217,7 @@ def window(system: CoupledSystem, first: int, last: int) -> Window:
             tab_of[:, k] = own.tab_of[:, match[0]]
     slab = own._replace(tab_x0=own.tab_x0 + x_a, tab_of=tab_of)
     rows = slice(whole.offsets[first], whole.offsets[last + 1])
-    V = whole.vectors
-    to_road = (V[rows].T * whole.slab_masses[rows][None, :]) @ basis.vectors / whole.road_mass
-    out = Window(key[0], key[1], basis, slab, rows, np.ascontiguousarray(to_road))
+    out = Window(key[0], key[1], basis, slab, rows, whole)
     cache[key] = out
     return out
 
@@ -184,14 +227,18 @@ def window_point_factors(
 ) -> tuple[F64, F64]:
     """The observation points' factors (the whole road's middle point, then ``probes`` in road
     coordinates) in the window's modes (:meth:`~pavedyn.coupling.CoupledSystem.point_factors` of the
-    sub-road's system; 0 on a slab outside the window)."""
-    whole = system.basis
-    assert isinstance(whole, RoadBasis)
-    _, sub = _shared(system, sub_road(whole.road, win.first, win.last))
-    x_a = whole.road.starts[win.first]
-    pts = [system.mid_point, *((float(x), float(y)) for x, y in probes)]
-    Xp, Yp = sub.point_factors(tuple((x - x_a, y) for x, y in pts))
-    return np.ascontiguousarray(Xp[1:]), np.ascontiguousarray(Yp[1:])
+    sub-road's system; 0 on a slab outside the window), kept per window and probes."""
+    cache: dict[tuple[Any, ...], tuple[F64, F64]] = system.__dict__.setdefault("_window_points", {})
+    key = (win.first, win.last, tuple((float(x), float(y)) for x, y in probes))
+    if key not in cache:
+        whole = system.basis
+        assert isinstance(whole, RoadBasis)
+        _, sub = _shared(system, sub_road(whole.road, win.first, win.last))
+        x_a = whole.road.starts[win.first]
+        pts = [system.mid_point, *key[2]]
+        Xp, Yp = sub.point_factors(tuple((x - x_a, y) for x, y in pts))
+        cache[key] = (np.ascontiguousarray(Xp[1:]), np.ascontiguousarray(Yp[1:]))
+    return cache[key]
 
 
 def _runs(windows: NDArray[np.int64]) -> list[tuple[int, int]]:
@@ -212,6 +259,52 @@ def _merge_stats(acc: F64, part: F64) -> None:
     acc[:, 2:4] += part[:, 2:4]
 
 
+@dataclass(frozen=True)
+class WindowRun:
+    """The states a passage stored during one run of segments with one window.
+
+    Attributes:
+        window: the run's window.
+        q: the states in the window's modes, (n, window.n_modes).
+        start: the first state's row among the passage's stored states (``q_index``).
+    """
+
+    window: Window
+    q: F64
+    start: int
+
+    @property
+    def stop(self) -> int:
+        return self.start + self.q.shape[0]
+
+
+@dataclass(frozen=True)
+class WindowedPassage(RawPassage):
+    """A passage integrated in an active window (:func:`integrate_windowed`): a
+    :class:`~pavedyn.integrators.passage.RawPassage` whose stored states are kept in their windows' modes,
+    ``runs`` (in order: the rows of ``q_index``), and ``q`` is None unless mapped to the whole road's modes
+    (:meth:`in_road_modes`)."""
+
+    runs: tuple[WindowRun, ...] = ()
+
+    def in_road_modes(self) -> WindowedPassage:
+        """The passage with ``q`` in the whole road's modes (O(window × road) per state)."""
+        if self.q is not None or self.q_index is None:
+            return self
+        n = self.whole.n_modes
+        q = np.concatenate([np.zeros((0, n)), *(r.q @ r.window.to_road.T for r in self.runs)])
+        return replace(self, q=q)
+
+    @property
+    def whole(self) -> RoadBasis:
+        """The whole road's basis."""
+        return self.runs[0].window.whole
+
+    def finite_states(self) -> NDArray[np.bool_]:
+        """Whether each stored state is finite, (n_q,)."""
+        return np.concatenate([np.zeros(0, dtype=bool), *(np.isfinite(r.q).all(axis=1) for r in self.runs)])
+
+
 def integrate_windowed(
     system: CoupledSystem,
     speed: float,
@@ -228,17 +321,18 @@ def integrate_windowed(
     max_iter: int = 20,
     specialise: bool = True,
     windows: NDArray[np.int64] | None = None,
-    slab_states: bool = False,
+    road_states: bool = True,
 ) -> RawPassage:
     """One passage over a road by ``integrator`` (``"modal"`` or ``"rk4"``, the arguments as
     :func:`pavedyn.integrators.passage.integrate_modal`'s and ``integrate_rk4``'s), integrated in the
-    active window of slabs of each segment (module docstring; ``margin`` slabs either side). ``q`` (with
-    ``store_q``) is in the whole road's modes. Where every segment's window is the whole road this is
-    the ordinary integrator, exactly. ``windows`` (n_seg, 2): each segment's window (first, last slab)
-    instead of :func:`segment_windows`' (never the ordinary integrator then: the tests' handle).
-    ``slab_states``: ``q`` in the road's stacked slab coordinates p (n_q, Σ n_i), 0 outside the window,
-    instead of its modes: O(window) per state where the road's modes cost O(road) (the outputs read the
-    road's modes: this is for the benchmark's cost of the integration alone)."""
+    active window of slabs of each segment (module docstring; ``margin`` slabs either side). Where every
+    segment's window is the whole road this is the ordinary integrator, exactly (a plain
+    :class:`~pavedyn.integrators.passage.RawPassage`); else a :class:`WindowedPassage`, whose stored
+    states (``store_q``) are kept in their windows' modes and, with ``road_states``, also mapped to the
+    whole road's modes as ``q`` (O(window × road) per state: without it the outputs read them through
+    :func:`window_peak` and :func:`window_state_outputs`, O(window)). ``windows`` (n_seg, 2): each
+    segment's window (first, last slab) instead of :func:`segment_windows`' (never the ordinary
+    integrator then: the tests' handle)."""
     if integrator not in ("modal", "rk4"):
         raise ValueError(f"integrate_windowed: integrator = {integrator!r}, must be 'modal' or 'rk4'")
     sched = system.schedule(speed)
@@ -253,12 +347,8 @@ def integrate_windowed(
     }  # fmt: skip
     if windows is None and np.all(wins[:, 0] == 0) and np.all(wins[:, 1] == n_slabs - 1):
         if integrator == "modal":
-            raw = integrate_modal(system, speed, r0, dt, tol=tol, max_iter=max_iter, **common)
-        else:
-            raw = integrate_rk4(system, speed, r0, dt, **common)
-        if slab_states and raw.q is not None:
-            return replace(raw, q=raw.q @ system.basis.vectors.T)  # type: ignore[attr-defined]
-        return raw
+            return integrate_modal(system, speed, r0, dt, tol=tol, max_iter=max_iter, **common)
+        return integrate_rk4(system, speed, r0, dt, **common)
 
     steps = sched.steps(dt)
     obs_every = _obs_every(dt, dt_out)
@@ -275,9 +365,9 @@ def integrate_windowed(
     stat = kernels.new_stats(ref.size)
     iters = np.zeros(3, dtype=np.int64)
     pieces: list[tuple[F64, ...]] = []
-    qs: list[F64] = []
+    runs: list[WindowRun] = []
     q_ats: list[NDArray[np.int64]] = []
-    n_obs = 0
+    n_obs, n_stored = 0, 0
     state = system.initial_state(r0)[: 2 * n]
     q_slabs = np.zeros((2, whole.offsets[-1]))  # p and ṗ of the road's stacked slab coordinates
     failed_at: int | None = None
@@ -326,12 +416,8 @@ def integrate_windowed(
         pieces.append((t[:end] - shift, w[:end], P[:end], wu[:end], r[:end], seg[:end] + s0))
         if q_buf is not None and q_at is not None:
             got = q_at >= 0
-            if slab_states:
-                p = np.zeros((int(np.count_nonzero(got)), whole.offsets[-1]))
-                p[:, win.rows] = win.to_slabs(q_buf[got])
-                qs.append(p)
-            else:
-                qs.append(q_buf[got] @ win.to_road.T)
+            runs.append(WindowRun(win, np.ascontiguousarray(q_buf[got]), n_stored))
+            n_stored += int(np.count_nonzero(got))
             q_ats.append(q_at[got] + n_obs)
         if status >= 0:
             failed_at = n_obs + int(status)
@@ -342,16 +428,138 @@ def integrate_windowed(
         q_slabs[:] = 0.0
         q_slabs[:, win.rows] = win.to_slabs(np.stack([y_end[2 * n : 2 * n + Mw], y_end[2 * n + Mw :]]))
     t_all, w_all, P_all, wu_all, r_all, seg_all = (np.concatenate(p) for p in zip(*pieces, strict=True))
-    q_road = np.concatenate(qs) if store_q else None
     q_index = np.concatenate(q_ats).astype(np.int64) if store_q else None
     iterations = (int(iters[0]), int(iters[1]), int(iters[2])) if integrator == "modal" else None
-    if failed_at is not None:
-        return RawPassage(
-            t_all, w_all, P_all, r_all, seg_all, sched, failed_at, None, iterations, q_road, wu_all, q_index,
-            names,
-        )  # fmt: skip
-    stat[:, 4:] -= shift
-    stats = PassageStats.from_sums(stat, ref, sched.duration, int(steps.sum()), len(names), na, air)
-    return RawPassage(
-        t_all, w_all, P_all, r_all, seg_all, sched, None, stats, iterations, q_road, wu_all, q_index, names
+    stats = None
+    if failed_at is None:
+        stat[:, 4:] -= shift
+        stats = PassageStats.from_sums(stat, ref, sched.duration, int(steps.sum()), len(names), na, air)
+    out_raw = WindowedPassage(
+        t_all, w_all, P_all, r_all, seg_all, sched, failed_at, stats, iterations, None, wu_all, q_index,
+        names, tuple(runs),
     )  # fmt: skip
+    return out_raw.in_road_modes() if store_q and road_states else out_raw
+
+
+def _grid_maps(system: CoupledSystem, win: Window) -> tuple[NDArray[np.int64], F64, F64]:
+    """The whole road's search grid of :func:`~pavedyn.slab.deflection.peak_deflection` on the window's
+    slabs: the grid points' flat indices (ix·ny + iy), the window's modes there (n_modes, n_points) and
+    each mode's largest |value| on them; kept per window."""
+    cache: dict[tuple[int, int], tuple[NDArray[np.int64], F64, F64]] = system.__dict__.setdefault(
+        "_window_grids", {}
+    )
+    key = (win.first, win.last)
+    if key not in cache:
+        xg, yg = slab_grid(win.whole)
+        on = win.whole.road.slab_at(xg)
+        ix = np.flatnonzero((on >= win.first) & (on <= win.last))
+        X, Y = np.meshgrid(xg[ix], yg, indexing="ij")
+        phi = np.ascontiguousarray(win.road_shapes(X.ravel(), Y.ravel()))
+        flat = (ix[:, None] * yg.size + np.arange(yg.size)[None, :]).ravel()
+        c = np.abs(phi).max(axis=1) if phi.size else np.zeros(win.n_modes)
+        cache[key] = (flat.astype(np.int64), phi, c)
+    return cache[key]
+
+
+def _times(phi: F64) -> Callable[[F64], F64]:
+    """q ↦ q·phi."""
+
+    def product(q: F64) -> F64:
+        return np.asarray(q @ phi, dtype=float)
+
+    return product
+
+
+def window_peak(system: CoupledSystem, raw: WindowedPassage) -> PeakDeflection:
+    """The largest downward deflection over the road of the passage's stored states on the whole road's
+    search grid (:func:`~pavedyn.slab.deflection.peak_deflection`'s, whose search it runs), each run's
+    states in its window's modes on the grid points of the window's slabs (0 elsewhere: the slabs
+    outside the window are at rest in the windowed passage)."""
+    xg, yg = slab_grid(raw.whole)
+    best = PeakDeflection(-np.inf, 0, float("nan"), float("nan"), 0.0)
+    bounds = []
+    for run in raw.runs:
+        if run.q.shape[0] == 0:
+            continue
+        flat, phi, c = _grid_maps(system, run.window)
+        if flat.size == 0:
+            continue
+        chunk = max(1, 4_000_000 // flat.size)
+        w, at, point, top = peak_search(run.q, c, _times(phi), chunk)
+        bounds.append(top)
+        if w > best.w:
+            g = int(flat[point])
+            best = PeakDeflection(w, run.start + at, float(xg[g // yg.size]), float(yg[g % yg.size]), 0.0)
+    if not bounds:
+        raise ValueError("window_peak needs at least one stored state")
+    bound = float(np.max(bounds)) if np.all(np.isfinite(bounds)) else float("nan")
+    return replace(best, bound=bound)
+
+
+def _map_maps(system: CoupledSystem, win: Window, y: float) -> tuple[NDArray[np.int64], F64]:
+    """The space–time map's points (:func:`~pavedyn.road_outputs.map_x`) on the window's slabs and the
+    window's modes there on the path y [m], (n_modes, n_points); kept per window and path."""
+    cache: dict[tuple[int, int, float], tuple[NDArray[np.int64], F64]] = system.__dict__.setdefault(
+        "_window_map_points", {}
+    )
+    key = (win.first, win.last, float(y))
+    if key not in cache:
+        x = map_x(win.whole.road)
+        on = win.whole.road.slab_at(x)
+        cols = np.flatnonzero((on >= win.first) & (on <= win.last))
+        cache[key] = (
+            cols.astype(np.int64),
+            np.ascontiguousarray(win.road_shapes(x[cols], np.asarray(y), True)),
+        )
+    return cache[key]
+
+
+def window_state_outputs(system: CoupledSystem, raw: WindowedPassage) -> StateOutputs:
+    """:class:`~pavedyn.road_outputs.StateOutputs` of a windowed passage, each from its windows' states
+    through their own maps (module docstring):
+
+    - each joint's LTE from the state at its instant (:func:`~pavedyn.road_outputs.lte_instants`), in
+      the run that holds it (the last one to start at or before it: a segment end is stored at the end
+      of one run and the start of the next, and :func:`~pavedyn.road_outputs.states_at` takes the later);
+      both faces are in that window (the first axle loads the approach slab, and the window keeps
+      ``margin`` ≥ 1 slabs beyond it);
+    - each joint's largest shear and dowel force over the runs in whose window it lies (the joints at a
+      window's ends are not in its sub-road: the windowed passage has no spring there);
+    - the space–time map at the instants the whole road's keeps, 0 off the window's slabs."""
+    whole = raw.whole
+    assert raw.q_index is not None
+    sched = raw.schedule
+    t_q = raw.t[raw.q_index]
+    n_j = len(whole.road.joints)
+    y = first_path(system)
+    starts = np.array([t_q[r.start] if r.q.shape[0] else np.inf for r in raw.runs])
+    lte = np.full(n_j, np.nan)
+    for i, tk in enumerate(lte_instants(system, whole, sched)):
+        k = int(np.searchsorted(starts, tk, side="right")) - 1
+        run = raw.runs[max(k, 0)]
+        win = run.window
+        if not (win.first <= i and i + 1 <= win.last):
+            raise AssertionError(f"joint {i + 1} is not inside the window {win.first + 1}–{win.last + 1}")
+        q_at = states_at(t_q[run.start : run.stop], run.q, np.array([tk]))
+        lte[i] = joint_lte(win.basis, q_at[0], i - win.first, y)
+    shear, dowel = np.zeros(n_j), np.zeros(n_j)
+    for run in raw.runs:
+        if run.q.shape[0] == 0 or run.window.last == run.window.first:
+            continue
+        sh, dw = joint_shear_extremes(run.window.basis, run.q)
+        at = slice(run.window.first, run.window.last)
+        shear[at] = np.maximum(shear[at], sh)
+        dowel[at] = np.maximum(dowel[at], dw)
+    keep = map_instants(t_q.size)
+    x = map_x(whole.road)
+    w = np.zeros((keep.size, x.size))
+    rows = np.arange(keep.size)
+    stops = np.array([r.stop for r in raw.runs])
+    which = np.searchsorted(stops, keep, side="right")
+    for k in np.unique(which):
+        run = raw.runs[int(k)]
+        cols, phi = _map_maps(system, run.window, y)
+        mine = which == k
+        w[np.ix_(rows[mine], cols)] = run.q[keep[mine] - run.start] @ phi
+    front = sched.positions(t_q[keep], system.vehicle.offsets[:1])[:, 0]
+    return StateOutputs(lte, shear, dowel, kept_map(whole.road, y, t_q[keep], w, front, x))

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Hashable
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 from functools import cache
 from typing import cast
@@ -117,6 +117,17 @@ def peak_deflection(basis: ModalBasis, q: ArrayLike, n: tuple[int, int] | None =
     xg, yg = slab_grid(basis, n)
     c = _shape_maxima(cast(Hashable, basis), n)
     chunk = max(1, _CHUNK_POINTS // (xg.size * yg.size))
+    best, at, point, top = peak_search(qa, c, lambda qs: _on_grid(basis, qs, xg, yg), chunk)
+    return PeakDeflection(best, at, float(xg[point // yg.size]), float(yg[point % yg.size]), top)
+
+
+def peak_search(
+    qa: FloatArray, c: FloatArray, on_grid: Callable[[FloatArray], FloatArray], chunk: int
+) -> tuple[float, int, int, float]:
+    """:func:`peak_deflection`'s search over the states ``qa`` (n_t, n_modes) of a linear field whose
+    values at the grid points are ``on_grid(q)`` (n, n_points), each mode's largest |value| there ``c``
+    (n_modes,), ``chunk`` states at once: (largest value, its state, its point, the bound
+    max_t Σ_k |q_k(t)|·c_k (NaN if a state is not finite))."""
     best, at, point = -np.inf, 0, 0
 
     def evaluate(idx: NDArray[np.int64]) -> FloatArray:
@@ -124,7 +135,7 @@ def peak_deflection(basis: ModalBasis, q: ArrayLike, n: tuple[int, int] | None =
         peaks = np.empty(idx.size)
         for s0 in range(0, idx.size, chunk):
             part = idx[s0 : s0 + chunk]
-            w = _on_grid(basis, qa[part], xg, yg)
+            w = on_grid(qa[part])
             k = np.argmax(w, axis=1)
             peaks[s0 : s0 + chunk] = w[np.arange(part.size), k]
             i = int(np.argmax(peaks[s0 : s0 + chunk]))
@@ -153,4 +164,4 @@ def peak_deflection(basis: ModalBasis, q: ArrayLike, n: tuple[int, int] | None =
             start += idx.size
             size = min(2 * size, chunk)
     top = float(own.max()) if np.isfinite(own).all() else float("nan")
-    return PeakDeflection(best, at, float(xg[point // yg.size]), float(yg[point % yg.size]), top)
+    return best, at, point, top
