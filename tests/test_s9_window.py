@@ -166,3 +166,40 @@ def test_a_study_passage_over_isolated_slabs_in_the_window_reads_the_whole_roads
     inside = (on[None, :] >= wins[seg, 0][:, None]) & (on[None, :] <= wins[seg, 1][:, None])
     assert np.max(np.abs(mb.w - ma.w)[inside]) <= 1e-6 * np.max(np.abs(ma.w))
     assert np.max(np.abs(mb.w[~inside])) == 0.0 and np.max(np.abs(ma.w[~inside])) > 0.0
+
+
+# -- the case key's guidance ------------------------------------------------------------------------
+
+
+def test_validate_notes_a_window_below_its_converged_damping(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    # docs/road.md, "Active window": the window meets the whole road within 1 % from ζ = 0.05 with
+    # m = 1 and from ζ = 0.02 with m = 2 (pavedyn.io.road.WINDOW_CONVERGED_ZETA); below, a note names
+    # both keys (exit 0: advice, not an error); off by default, no note.
+    import subprocess
+    import sys
+
+    import tomli_w
+
+    for margin, zeta, noted in (
+        (1, 0.02, True),
+        (1, 0.05, False),
+        (2, 0.01, True),
+        (2, 0.02, False),
+        (3, 0.0, True),
+        (None, 0.0, False),
+    ):
+        data = copy.deepcopy(tomllib.loads(bundled_cases()["road"]))
+        data["slab"]["zeta"] = zeta
+        if margin is not None:
+            data["road"]["window"] = margin
+        path = tmp_path / "case.toml"
+        path.write_text(tomli_w.dumps(data))
+        run = subprocess.run(
+            [sys.executable, "-m", "pavedyn", "validate", str(path)], capture_output=True, text=True
+        )
+        assert run.returncode == 0, run.stderr
+        note = [line for line in run.stderr.splitlines() if line.startswith("note: road.window")]
+        assert bool(note) == noted, (margin, zeta, run.stderr)
+        if noted:
+            assert f"road.window = {margin}" in note[0] and f"slab.zeta = {zeta:g}" in note[0]
+            assert "not converged" in note[0] and "docs/road.md" in note[0]

@@ -41,7 +41,13 @@ from pavedyn.io.names import clashing_names, name_problem
 from pavedyn.io.presets import Preset as Preset  # re-exported: the case module's public names
 from pavedyn.io.presets import _presets, bundled_cases
 from pavedyn.io.presets import presets as presets
-from pavedyn.io.road import resolve_profile_path, road_plausible_items, road_problems, surface_notes
+from pavedyn.io.road import (
+    resolve_profile_path,
+    road_plausible_items,
+    road_problems,
+    surface_notes,
+    window_notes,
+)
 
 # The schema's names, re-exported: the case module's public names before the schema had its own.
 from pavedyn.io.schema import (
@@ -151,7 +157,7 @@ class Case:
         """Advice on a valid case: values far outside what their quantity takes (:class:`Plausible`),
         and choices that run but that the results do not support well."""
         s, out = self.model.slab, self.model.output
-        notes = plausibility_notes(self.resolved) + surface_notes(self.system())
+        notes = plausibility_notes(self.resolved) + surface_notes(self.system()) + window_notes(self.model)
         if s.edges == "free" and s.contact == "point" and (out.stresses or out.probes):
             notes.append(
                 'slab.contact = "point" with slab.edges = "free": each wheel load appears at once as it '

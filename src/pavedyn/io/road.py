@@ -290,3 +290,29 @@ def surface_notes(system: CoupledSystem) -> list[str]:
     typed as metres?)."""
     surface = system.surface
     return [] if surface is None or surface.profile is None else surface.profile.notes()
+
+
+WINDOW_CONVERGED_ZETA = {1: 0.05, 2: 0.02}
+"""The least ``[slab] zeta`` at which the active window of ``[road] window = m`` slabs meets the whole
+road within 1 % on the bundled road (tyre forces, deflections per slab, LTEs; docs/road.md, "Active
+window": measured for m = 1 and 2, the value for 2 taken for wider windows)."""
+
+
+def window_notes(model: CaseModel) -> list[str]:
+    """The ``note:`` lines of ``[road] window``: the window is not converged below the damping of
+    :data:`WINDOW_CONVERGED_ZETA`, and the ``scipy`` integrator ignores it."""
+    road = model.road
+    if road is None or road.window is None:
+        return []
+    m = int(road.window)
+    if model.study.integrator == "scipy":
+        return [f'road.window = {m} is not used by study.integrator = "scipy" (rk4 and modal only)']
+    least = WINDOW_CONVERGED_ZETA[min(m, max(WINDOW_CONVERGED_ZETA))]
+    zeta = float(model.slab.zeta)
+    if zeta >= least:
+        return []
+    return [
+        f"road.window = {m} with slab.zeta = {zeta:g}: the active window is not converged at this damping; "
+        f"below slab.zeta = {least:g} it moves tyre forces, deflections or LTEs by 1 % or more against "
+        'the whole road (docs/road.md, "Active window")'
+    ]
