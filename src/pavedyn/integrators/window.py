@@ -44,8 +44,10 @@ from pavedyn.coupling import CoupledSystem, Schedule
 from pavedyn.integrators import kernels, specialised
 from pavedyn.integrators.arrays import SlabArrays, segment_tables, slab_arrays, surface_arrays, vehicle_arrays
 from pavedyn.integrators.passage import (
+    _FIRST_STEP,
     PassageStats,
     RawPassage,
+    _first_step,
     _obs_every,
     _q_every,
     _stat_reference,
@@ -332,7 +334,8 @@ def integrate_windowed(
     whole road's modes as ``q`` (O(window × road) per state: without it the outputs read them through
     :func:`window_peak` and :func:`window_state_outputs`, O(window)). ``windows`` (n_seg, 2): each
     segment's window (first, last slab) instead of :func:`segment_windows`' (never the ordinary
-    integrator then: the tests' handle)."""
+    integrator then: the tests' handle). Under :func:`~pavedyn.integrators.passage.first_step_only`
+    each run of one window integrates its first step only, which loads every window's kernel."""
     if integrator not in ("modal", "rk4"):
         raise ValueError(f"integrate_windowed: integrator = {integrator!r}, must be 'modal' or 'rk4'")
     sched = system.schedule(speed)
@@ -372,6 +375,7 @@ def integrate_windowed(
     q_slabs = np.zeros((2, whole.offsets[-1]))  # p and ṗ of the road's stacked slab coordinates
     failed_at: int | None = None
     shift = sched.kernel_shift
+    first_only = _FIRST_STEP.get()
     for s0, s1 in _runs(wins):
         win = window(system, int(wins[s0, 0]), int(wins[s0, 1]))
         Mw = win.n_modes
@@ -382,6 +386,8 @@ def integrate_windowed(
             interval=sched.intervals[s0:s1],
         )  # fmt: skip
         st = steps[s0:s1]
+        if first_only:  # each window's kernel loaded by one step (pavedyn.study.load_kernels)
+            part, st = _first_step(part, st)
         Xp, Yp = window_point_factors(system, win, probes)
         seg_tab = segment_tables(win.slab, part.intervals)
         if np.any((part.intervals >= 0) & (seg_tab < 0)):
