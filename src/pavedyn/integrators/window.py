@@ -226,11 +226,15 @@ def window(system: CoupledSystem, first: int, last: int) -> Window:
 
 def window_point_factors(
     system: CoupledSystem, win: Window, probes: Sequence[tuple[float, float]]
-) -> tuple[F64, F64]:
-    """The observation points' factors (the whole road's middle point, then ``probes`` in road
-    coordinates) in the window's modes (:meth:`~pavedyn.coupling.CoupledSystem.point_factors` of the
-    sub-road's system; 0 on a slab outside the window), kept per window and probes."""
-    cache: dict[tuple[Any, ...], tuple[F64, F64]] = system.__dict__.setdefault("_window_points", {})
+) -> tuple[NDArray[np.int64], F64, F64]:
+    """The observation points (the whole road's middle point, then ``probes`` in road coordinates) on
+    the window's slabs, and their factors in the window's modes
+    (:meth:`~pavedyn.coupling.CoupledSystem.point_factors` of the sub-road's system): (their indices
+    among the points, Xp, Yp), kept per window and probes. The others read 0 in the window (its
+    slabs only move), and are left out of its kernel: observed, they would cost O(road) per step."""
+    cache: dict[tuple[Any, ...], tuple[NDArray[np.int64], F64, F64]] = system.__dict__.setdefault(
+        "_window_points", {}
+    )
     key = (win.first, win.last, tuple((float(x), float(y)) for x, y in probes))
     if key not in cache:
         whole = system.basis
@@ -238,8 +242,10 @@ def window_point_factors(
         _, sub = _shared(system, sub_road(whole.road, win.first, win.last))
         x_a = whole.road.starts[win.first]
         pts = [system.mid_point, *key[2]]
-        Xp, Yp = sub.point_factors(tuple((x - x_a, y) for x, y in pts))
-        cache[key] = (np.ascontiguousarray(Xp[1:]), np.ascontiguousarray(Yp[1:]))
+        on = whole.road.slab_at(np.array([x for x, _ in pts]))
+        sel = np.flatnonzero((on >= win.first) & (on <= win.last)).astype(np.int64)
+        Xp, Yp = sub.point_factors(tuple((pts[i][0] - x_a, pts[i][1]) for i in sel))
+        cache[key] = (sel, np.ascontiguousarray(Xp[1:]), np.ascontiguousarray(Yp[1:]))
     return cache[key]
 
 
@@ -362,6 +368,7 @@ def integrate_windowed(
     air = kernels.new_liftoff(system.vehicle.offsets.size)
     names = point_names(probes)
     ref = _stat_reference(system, len(names))
+    n_p = len(names)
     n, na = system.n_dof, system.vehicle.offsets.size
     whole = system.basis
     assert isinstance(whole, RoadBasis)
@@ -388,7 +395,8 @@ def integrate_windowed(
         st = steps[s0:s1]
         if first_only:  # each window's kernel loaded by one step (pavedyn.study.load_kernels)
             part, st = _first_step(part, st)
-        Xp, Yp = window_point_factors(system, win, probes)
+        sel, Xp, Yp = window_point_factors(system, win, probes)
+        run_ref = _stat_reference(system, sel.size)
         seg_tab = segment_tables(win.slab, part.intervals)
         if np.any((part.intervals >= 0) & (seg_tab < 0)):
             raise AssertionError("a loaded axle without a table in its window")  # segment_windows' promise
@@ -408,18 +416,20 @@ def integrate_windowed(
         if integrator == "modal":
             coefs, contacts = modal_coefficients(system, part, st, win.slab)
             out = kernel(
-                *head, coefs, contacts, tanh, obs_every, ref, float(tol), int(max_iter), q_buf, q_every, q_at,
-                surface, air, seg_tab, y_end,
+                *head, coefs, contacts, tanh, obs_every, run_ref, float(tol), int(max_iter), q_buf, q_every,
+                q_at, surface, air, seg_tab, y_end,
             )  # fmt: skip
             it = out[8]
             iters[0] += it[0]
             iters[1] = max(iters[1], it[1])
             iters[2] += it[2]
         else:
-            out = kernel(*head, tanh, obs_every, ref, q_buf, q_every, q_at, surface, air, seg_tab, y_end)
+            out = kernel(*head, tanh, obs_every, run_ref, q_buf, q_every, q_at, surface, air, seg_tab, y_end)
         t, w, P, wu, r, seg, part_stat, status = out[:8]
         end = t.size if status < 0 else int(status) + 1
-        pieces.append((t[:end] - shift, w[:end], P[:end], wu[:end], r[:end], seg[:end] + s0))
+        w_all_points = np.zeros((end, n_p))
+        w_all_points[:, sel] = w[:end]
+        pieces.append((t[:end] - shift, w_all_points, P[:end], wu[:end], r[:end], seg[:end] + s0))
         if q_buf is not None and q_at is not None:
             got = q_at >= 0
             runs.append(WindowRun(win, np.ascontiguousarray(q_buf[got]), n_stored))
@@ -429,7 +439,12 @@ def integrate_windowed(
             failed_at = n_obs + int(status)
             break
         n_obs += end
-        _merge_stats(stat, part_stat)
+        # The points off the window read 0 at every grid point of the run, from its first.
+        full = np.zeros_like(stat)
+        full[:, 4:6] = part.breaks[0] + shift
+        full[sel] = part_stat[: sel.size]
+        full[n_p:] = part_stat[sel.size :]
+        _merge_stats(stat, full)
         state = y_end[: 2 * n]
         q_slabs[:] = 0.0
         q_slabs[:, win.rows] = win.to_slabs(np.stack([y_end[2 * n : 2 * n + Mw], y_end[2 * n + Mw :]]))
