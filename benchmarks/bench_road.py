@@ -92,8 +92,9 @@ def slabs_cost(modes: list[int] | None, margins: list[int], slab_counts: list[in
     """One passage at 60 km/h, variant a, as a study runs it (``run_passage(histories=False)``), on roads
     of ``slab_counts`` slabs, whole road and each window: the build (a fresh system: its eigenproblem
     and tables, and what the first passage builds: the windows, their maps, the static LTEs; the
-    kernels compiled or loaded beforehand on another system, not counted), the passage's CPU time (the
-    second passage on the system), its steps, µs per step and s per passage per slab."""
+    kernels compiled or loaded beforehand on another system, not counted: the first passage's CPU time
+    less a passage's), the passage's CPU time (the least of the next three on the system), its steps,
+    µs per step and s per passage per slab."""
     print(
         "\nslabs  modes  steps | how           | build [s]  passage [s]  µs/step  passage/slabs [s]",
         flush=True,
@@ -108,9 +109,12 @@ def slabs_cost(modes: list[int] | None, margins: list[int], slab_counts: list[in
             s = c.system()
             run_passage(s, spec, spec.variants[0], 60.0, histories=False)
             first = time.process_time() - c0
-            p0 = time.process_time()
-            r = run_passage(s, spec, spec.variants[0], 60.0, histories=False)
-            cpu = time.process_time() - p0
+            times = []
+            for _ in range(3):  # the least of three: the machine is shared
+                p0 = time.process_time()
+                r = run_passage(s, spec, spec.variants[0], 60.0, histories=False)
+                times.append(time.process_time() - p0)
+            cpu = min(times)
             steps = int(r.summary["steps"])
             how = "whole road" if m is None else f"window m = {m}"
             print(
