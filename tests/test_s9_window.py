@@ -203,3 +203,28 @@ def test_validate_notes_a_window_below_its_converged_damping(tmp_path) -> None: 
         if noted:
             assert f"road.window = {margin}" in note[0] and f"slab.zeta = {zeta:g}" in note[0]
             assert "not converged" in note[0] and "docs/road.md" in note[0]
+
+
+def test_the_window_meets_the_whole_road_where_the_slabs_are_damped() -> None:
+    # docs/road.md, "Active window": the window's error is the ringing the whole road carries past its
+    # ends; at ζ = 0.05 (a 200 Hz wave keeps 4 % over a 50 ms round trip) it is within 1 % on every
+    # column with m = 1, at the paper's damping (ζ = 0) it is not. Four slabs of [6, 4] functions at
+    # 80 km/h (the docs' table: the bundled road's [16, 10]).
+    from dataclasses import replace
+
+    from pavedyn.study import run_passage
+
+    worst = {}
+    for zeta in (0.0, 0.05):
+        data = copy.deepcopy(tomllib.loads(bundled_cases()["road"]))
+        data["road"]["slabs"] = 4
+        data["slab"]["modes"] = [6, 4]
+        data["slab"]["zeta"] = zeta
+        case = case_from_dict(data, "road-4")
+        system, spec = case.system(), case.study()
+        a = run_passage(system, spec, spec.variants[0], 80.0, histories=False).summary
+        b = run_passage(system, replace(spec, window=1), spec.variants[0], 80.0, histories=False).summary
+        keys = [k for k in a if k.startswith(("w_wheel_max_mm_s", "w_max_mm_s", "lte_j", "Fmax", "Fmin"))]
+        assert len(keys) >= 4 + 4 + 3 + 6
+        worst[zeta] = max(abs(float(b[k]) - float(a[k])) / abs(float(a[k])) for k in keys)
+    assert worst[0.05] < 0.01 < worst[0.0]
