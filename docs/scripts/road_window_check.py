@@ -7,10 +7,8 @@ variants, at each damping ratio ``--zeta`` (``[slab] zeta``, on top of the paper
 column of the passage integrated in the whole road's modes and in the active window (``[road] window``
 = each of ``--margin``), and the largest differences
 
-- of the tyre forces F(t) (the histories, every ``output_dt``, except within 1.5·``output_dt`` of a
-  segment end, where an axle's force jumps and the histories' resampling of the two limits shows
-  single-sample spikes of up to 0.5 % in either passage) and of their extremes (``Fmax``, ``Fmin``, every
-  step), relative to the range of each axle's force over the whole road's passage;
+- of the tyre forces F(t) (the histories, every ``output_dt``) and of their extremes (``Fmax``,
+  ``Fmin``, every step), relative to the range of each axle's force over the whole road's passage;
 - of the largest deflection under the wheels per slab (``w_wheel_max_mm_s<i>``) and at each slab's
   middle (``w_max_mm_s<i>``), relative to the value;
 - of the LTEs (``lte_j<i>``), relative to the value.
@@ -66,16 +64,11 @@ def _columns(a: dict, b: dict, last_slab: int, last_joint: int) -> dict[str, flo
     return out
 
 
-def _forces(a, b, breaks: np.ndarray, every: float, keep: np.ndarray | None = None) -> float:  # type: ignore[no-untyped-def]
+def _forces(a, b, keep: np.ndarray | None = None) -> float:  # type: ignore[no-untyped-def]
     """The largest difference of b's tyre forces from a's, relative to each axle's range in a (over
-    the histories' instants ``keep``, all of a's if None, except within 1.5·``every`` [s] of the
-    segment ends ``breaks`` [s])."""
+    the histories' instants ``keep``, all of a's if None)."""
     n = min(a.t.size, b.t.size)
-    if keep is None:
-        keep = np.ones(n, dtype=bool)
-    t = a.t[:n]
-    near = np.abs(t[:, None] - breaks[None, :]).min(axis=1) < 1.5 * every
-    keep = keep[:n] & ~near
+    keep = np.ones(n, dtype=bool) if keep is None else keep[:n]
     Fa, Fb = a.F[:n][keep], b.F[:n][keep]
     rng = Fa.max(0) - Fa.min(0)
     return float((np.abs(Fa - Fb).max(0) / rng).max())
@@ -119,18 +112,16 @@ def main() -> None:
                     a = run_passage(system, spec, variant, kmh)
                     ta = time.process_time() - c0
                     stretch = a.x_front < x_end
-                    breaks = system.schedule(kmh / 3.6).breaks
-                    every = spec.output_dt
                     found: dict[str, dict[str, float]] = {}
                     for m in args.margin:
                         c0 = time.process_time()
                         b = run_passage(system, replace(spec, window=m), variant, kmh)
                         tb = time.process_time() - c0
                         g = {
-                            "F(t)": _forces(a, b, breaks, every),
+                            "F(t)": _forces(a, b),
                             "Fmax/Fmin": _extremes(a.summary, b.summary),
                             **_columns(a.summary, b.summary, n, n - 1),
-                            "F(t), 1..n−1": _forces(a, b, breaks, every, stretch),
+                            "F(t), 1..n−1": _forces(a, b, stretch),
                             **{
                                 k + ", 1..n−1": v
                                 for k, v in _columns(a.summary, b.summary, n - 1, n - 2).items()
@@ -145,7 +136,7 @@ def main() -> None:
                     if long_system is not None and longer is not None:
                         c = run_passage(long_system, longer.study(), variant, kmh)
                         g = {
-                            "F(t), 1..n−1": _forces(a, c, breaks, every, stretch),
+                            "F(t), 1..n−1": _forces(a, c, stretch),
                             **{
                                 k + ", 1..n−1": v
                                 for k, v in _columns(a.summary, c.summary, n - 1, n - 2).items()

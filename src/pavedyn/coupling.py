@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from pavedyn.slab.basis import SineBasis
 from pavedyn.slab.protocol import ModalBasis
-from pavedyn.slab.road import RoadBasis
+from pavedyn.slab.road import EDGE_ROUNDING, RoadBasis
 from pavedyn.text import plural
 from pavedyn.vehicles.model import AssembledVehicle
 
@@ -333,7 +333,9 @@ class CoupledSystem:
                 if self.contact_patch is None:
                     p, d = sb.path_table(float(y), local)
                 else:
-                    p, d = patch_path_table(sb, float(y), local, self.contact_patch)
+                    # local = grid − x0 carries the rounding of road coordinates of size hi
+                    tol = EDGE_ROUNDING * max(1.0, abs(hi))
+                    p, d = patch_path_table(sb, float(y), local, self.contact_patch, tol)
                 parts.append((p, d) if V is None else (V.T @ p, V.T @ d))
             phi, dphi = parts[0]
             for p, d in parts[1:]:
@@ -464,7 +466,7 @@ the patch: shapes whose wavelength is at least the patch width)."""
 
 
 def patch_path_table(
-    basis: ModalBasis, y: float, xi: ArrayLike, patch: tuple[float, float]
+    basis: ModalBasis, y: float, xi: ArrayLike, patch: tuple[float, float], rounding: float | None = None
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Patch-averaged mode shapes along a wheel path, and their derivatives, at path coordinates ξ.
 
@@ -473,7 +475,9 @@ def patch_path_table(
     dφ̄_k/dξ = (1/(a·b)) ∫ (φ̃_k(ξ, y') − φ̃_k(ξ − a, y')) dy', both exactly; the y integral by
     Gauss–Legendre (:data:`PATCH_GAUSS_POINTS`), the x integral from the antiderivative of the cubic
     Hermite interpolant of φ_k on a grid of :func:`path_table_points` over the slab. Shapes (n_modes,
-    len(ξ)).
+    len(ξ)). An edge within ``rounding`` [m] of a face is on the slab (default
+    :data:`~pavedyn.slab.road.EDGE_ROUNDING` of lx + a): a table's end node where an edge meets a face
+    holds the limit from inside its interval, also when ξ − a comes out an ulp past lx.
     """
     a, b = patch
     lx = basis.plate.lx
@@ -513,8 +517,10 @@ def patch_path_table(
 
     mean = (antiderivative(xi) - antiderivative(xi - a)) / a
 
+    tol = EDGE_ROUNDING * max(1.0, lx + a) if rounding is None else rounding
+
     def on_slab(x: NDArray[np.float64]) -> NDArray[np.float64]:
-        inside = (x >= 0.0) & (x <= lx)
+        inside = (x >= -tol) & (x <= lx + tol)
         vals = np.zeros((basis.n_modes, x.size))
         for yy, ww in zip(ys, 0.5 * wg, strict=True):
             vals[:, inside] += ww * basis.path_table(float(yy), x[inside])[0]
