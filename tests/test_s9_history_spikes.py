@@ -9,6 +9,8 @@ so the face counted as off the slab: the node's slope ∂φ̄/∂ξ lacked −φ
 The kernels read it at the segment's last grid point (its observation and the last step's end stage):
 the left limit of the axle load at that segment end took the value of the 0.45 ms in which the rear
 edge is over the gap (rigid ground, 0 deflection, docs/model.md), 16 N off the segment's trend.
+Which ends round off depends on the lengths: none of the bundled road's on 1, 2 or 3 slabs (one slab
+has none), one on 5, eight on 20; hence the 5-slab road here, the fewest slabs that show it.
 """
 
 from __future__ import annotations
