@@ -88,9 +88,9 @@ def _study_raw(system, windows=None, margin: int = 1):  # type: ignore[no-untype
 def _assert_outputs_equal(system, mine, theirs, rtol: float, same_modes: bool) -> None:  # type: ignore[no-untyped-def]
     """The window's outputs (``mine``) against those of the states in the road's modes (``theirs``);
     ``same_modes``: the window's modes are the road's (a window of the whole road)."""
-    from pavedyn.integrators.window import window_peak, window_state_outputs
     from pavedyn.road_outputs import state_outputs
     from pavedyn.slab.deflection import peak_deflection
+    from pavedyn.window_outputs import window_peak, window_state_outputs
 
     assert theirs.q is not None
     pa, pb = peak_deflection(system.basis, theirs.q), window_peak(system, mine)
@@ -106,8 +106,9 @@ def _assert_outputs_equal(system, mine, theirs, rtol: float, same_modes: bool) -
 
 def test_a_whole_road_window_through_the_windows_outputs_is_the_whole_road() -> None:
     from pavedyn.integrators.passage import integrate_modal
-    from pavedyn.integrators.window import WindowedPassage, window_state_outputs
+    from pavedyn.integrators.window import WindowedPassage
     from pavedyn.road_outputs import state_outputs
+    from pavedyn.window_outputs import window_state_outputs
 
     s = _system(3).system()
     n_seg = s.schedule(V).breaks.size - 1
@@ -126,8 +127,8 @@ def test_the_windows_outputs_equal_those_of_its_states_in_the_roads_modes() -> N
     # window's modes equal those of the same states mapped to the road's modes (q_road = to_road·q_w,
     # 0 on the slabs outside the window). The joints' shear differs only by the joints at a window's
     # ends, which the window's sub-road has no spring for and the mapped states give k·w_face: never more.
-    from pavedyn.integrators.window import window_state_outputs
     from pavedyn.road_outputs import state_outputs
+    from pavedyn.window_outputs import window_state_outputs
 
     s = _system(4).system()
     b = _study_raw(s)

@@ -344,7 +344,7 @@ def passage_road_outputs(
     ``w_probe_max_mm_s<i>``, ``lte_j<i>``, ``joint_shear_max_kN_per_m_j<i>``, ``dowel_force_max_kN_j<i>``)
     and its :class:`RoadPassage`. ``raw``: the passage with its statistics and stored modal states;
     ``states``: what those give, if already taken (an active window's, from its own modes:
-    :func:`pavedyn.integrators.window.window_state_outputs`), else :func:`state_outputs`."""
+    :func:`pavedyn.window_outputs.window_state_outputs`), else :func:`state_outputs`."""
     basis = system.basis
     assert isinstance(basis, RoadBasis)
     st = raw.stats

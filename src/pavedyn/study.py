@@ -184,7 +184,7 @@ def run_passage(
     if raw.failed_at is not None:
         peak = None
     elif windowed is not None:  # in each window's modes (docs/road.md, "Active window")
-        from pavedyn.integrators.window import window_peak
+        from pavedyn.window_outputs import window_peak
 
         peak = window_peak(system, windowed)
     else:
@@ -230,7 +230,7 @@ def run_passage(
 
         from_states = None
         if windowed is not None:
-            from pavedyn.integrators.window import window_state_outputs
+            from pavedyn.window_outputs import window_state_outputs
 
             from_states = window_state_outputs(system, windowed)
         columns, road = passage_road_outputs(system, raw, spec.probes, from_states)

@@ -16,8 +16,8 @@ its remaining vibration, which would act on the window only through one joint: t
 The stored states stay in their windows' modes (:class:`WindowedPassage`, one :class:`WindowRun` per
 run of segments with one window), and the outputs a study passage reads from them are linear in q:
 L·q_road = (L·E·V_w)·q_w, so each is evaluated in the window's own modes through that window's small
-maps (:func:`window_peak`: the road's largest deflection on its search grid; :func:`window_state_outputs`:
-the joints' LTE, shear and dowel forces, the space–time map), O(window) per state. Only what needs the
+maps (:mod:`pavedyn.window_outputs`: the road's largest deflection on its search grid, the joints' LTE,
+shear and dowel forces, the space–time map), O(window) per state. Only what needs the
 whole road's modes (the stresses, the modal states of the histories) maps them,
 q_road = Vᵀ·M·E·V_w·q_w/m_road (exact in the Ritz space; E puts the window's slabs in the road's
 stacked coordinates; :meth:`WindowedPassage.in_road_modes`), O(window × road) per state. The statistics
@@ -31,7 +31,7 @@ equal sub-roads (the same slabs and joints) share their eigenproblem and tables,
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property
 from itertools import pairwise
@@ -56,18 +56,6 @@ from pavedyn.integrators.passage import (
     modal_coefficients,
     point_names,
 )
-from pavedyn.road_outputs import (
-    StateOutputs,
-    first_path,
-    joint_lte,
-    joint_shear_extremes,
-    kept_map,
-    lte_instants,
-    map_instants,
-    map_x,
-    states_at,
-)
-from pavedyn.slab.deflection import PeakDeflection, peak_search, slab_grid
 from pavedyn.slab.road import Road, RoadBasis
 
 F64 = NDArray[np.float64]
@@ -260,11 +248,13 @@ def _merge_stats(acc: F64, part: F64) -> None:
     """The statistics of a later piece of the passage into ``acc`` (columns of
     :data:`pavedyn.integrators.kernels.N_STAT`): extremes with their times (the first of equal ones
     kept), sums added."""
-    hi = part[:, 0] > acc[:, 0]
-    acc[hi, 0], acc[hi, 4] = part[hi, 0], part[hi, 4]
-    lo = part[:, 1] < acc[:, 1]
-    acc[lo, 1], acc[lo, 5] = part[lo, 1], part[lo, 5]
-    acc[:, 2:4] += part[:, 2:4]
+    k = kernels
+    hi = part[:, k.STAT_MAX] > acc[:, k.STAT_MAX]
+    acc[hi, k.STAT_MAX], acc[hi, k.STAT_T_MAX] = part[hi, k.STAT_MAX], part[hi, k.STAT_T_MAX]
+    lo = part[:, k.STAT_MIN] < acc[:, k.STAT_MIN]
+    acc[lo, k.STAT_MIN], acc[lo, k.STAT_T_MIN] = part[lo, k.STAT_MIN], part[lo, k.STAT_T_MIN]
+    for c in (k.STAT_SUM, k.STAT_SUM_SQ):
+        acc[:, c] += part[:, c]
 
 
 @dataclass(frozen=True)
@@ -338,7 +328,7 @@ def integrate_windowed(
     :class:`~pavedyn.integrators.passage.RawPassage`); else a :class:`WindowedPassage`, whose stored
     states (``store_q``) are kept in their windows' modes and, with ``road_states``, also mapped to the
     whole road's modes as ``q`` (O(window × road) per state: without it the outputs read them through
-    :func:`window_peak` and :func:`window_state_outputs`, O(window)). ``windows`` (n_seg, 2): each
+    :mod:`pavedyn.window_outputs`, O(window)). ``windows`` (n_seg, 2): each
     segment's window (first, last slab) instead of :func:`segment_windows`' (never the ordinary
     integrator then: the tests' handle). Under :func:`~pavedyn.integrators.passage.first_step_only`
     each run of one window integrates its first step only, which loads every window's kernel."""
@@ -453,134 +443,10 @@ def integrate_windowed(
     iterations = (int(iters[0]), int(iters[1]), int(iters[2])) if integrator == "modal" else None
     stats = None
     if failed_at is None:
-        stat[:, 4:] -= shift
+        stat[:, kernels.STAT_T_MAX :] -= shift  # the times of the extremes
         stats = PassageStats.from_sums(stat, ref, sched.duration, int(steps.sum()), len(names), na, air)
     out_raw = WindowedPassage(
         t_all, w_all, P_all, r_all, seg_all, sched, failed_at, stats, iterations, None, wu_all, q_index,
         names, tuple(runs),
     )  # fmt: skip
     return out_raw.in_road_modes() if store_q and road_states else out_raw
-
-
-def _grid_maps(system: CoupledSystem, win: Window) -> tuple[NDArray[np.int64], F64, F64]:
-    """The whole road's search grid of :func:`~pavedyn.slab.deflection.peak_deflection` on the window's
-    slabs: the grid points' flat indices (ix·ny + iy), the window's modes there (n_modes, n_points) and
-    each mode's largest |value| on them; kept per window."""
-    cache: dict[tuple[int, int], tuple[NDArray[np.int64], F64, F64]] = system.__dict__.setdefault(
-        "_window_grids", {}
-    )
-    key = (win.first, win.last)
-    if key not in cache:
-        xg, yg = slab_grid(win.whole)
-        on = win.whole.road.slab_at(xg)
-        ix = np.flatnonzero((on >= win.first) & (on <= win.last))
-        X, Y = np.meshgrid(xg[ix], yg, indexing="ij")
-        phi = np.ascontiguousarray(win.road_shapes(X.ravel(), Y.ravel()))
-        flat = (ix[:, None] * yg.size + np.arange(yg.size)[None, :]).ravel()
-        c = np.abs(phi).max(axis=1) if phi.size else np.zeros(win.n_modes)
-        cache[key] = (flat.astype(np.int64), phi, c)
-    return cache[key]
-
-
-def _times(phi: F64) -> Callable[[F64], F64]:
-    """q ↦ q·phi."""
-
-    def product(q: F64) -> F64:
-        return np.asarray(q @ phi, dtype=float)
-
-    return product
-
-
-def window_peak(system: CoupledSystem, raw: WindowedPassage) -> PeakDeflection:
-    """The largest downward deflection over the road of the passage's stored states on the whole road's
-    search grid (:func:`~pavedyn.slab.deflection.peak_deflection`'s, whose search it runs), each run's
-    states in its window's modes on the grid points of the window's slabs (0 elsewhere: the slabs
-    outside the window are at rest in the windowed passage)."""
-    xg, yg = slab_grid(raw.whole)
-    best = PeakDeflection(-np.inf, 0, float("nan"), float("nan"), 0.0)
-    bounds = []
-    for run in raw.runs:
-        if run.q.shape[0] == 0:
-            continue
-        flat, phi, c = _grid_maps(system, run.window)
-        if flat.size == 0:
-            continue
-        chunk = max(1, 4_000_000 // flat.size)
-        w, at, point, top = peak_search(run.q, c, _times(phi), chunk)
-        bounds.append(top)
-        if w > best.w:
-            g = int(flat[point])
-            best = PeakDeflection(w, run.start + at, float(xg[g // yg.size]), float(yg[g % yg.size]), 0.0)
-    if not bounds:
-        raise ValueError("window_peak needs at least one stored state")
-    bound = float(np.max(bounds)) if np.all(np.isfinite(bounds)) else float("nan")
-    return replace(best, bound=bound)
-
-
-def _map_maps(system: CoupledSystem, win: Window, y: float) -> tuple[NDArray[np.int64], F64]:
-    """The space–time map's points (:func:`~pavedyn.road_outputs.map_x`) on the window's slabs and the
-    window's modes there on the path y [m], (n_modes, n_points); kept per window and path."""
-    cache: dict[tuple[int, int, float], tuple[NDArray[np.int64], F64]] = system.__dict__.setdefault(
-        "_window_map_points", {}
-    )
-    key = (win.first, win.last, float(y))
-    if key not in cache:
-        x = map_x(win.whole.road)
-        on = win.whole.road.slab_at(x)
-        cols = np.flatnonzero((on >= win.first) & (on <= win.last))
-        cache[key] = (
-            cols.astype(np.int64),
-            np.ascontiguousarray(win.road_shapes(x[cols], np.asarray(y), True)),
-        )
-    return cache[key]
-
-
-def window_state_outputs(system: CoupledSystem, raw: WindowedPassage) -> StateOutputs:
-    """:class:`~pavedyn.road_outputs.StateOutputs` of a windowed passage, each from its windows' states
-    through their own maps (module docstring):
-
-    - each joint's LTE from the state at its instant (:func:`~pavedyn.road_outputs.lte_instants`), in
-      the run that holds it (the last one to start at or before it: a segment end is stored at the end
-      of one run and the start of the next, and :func:`~pavedyn.road_outputs.states_at` takes the later);
-      both faces are in that window (the first axle loads the approach slab, and the window keeps
-      ``margin`` ≥ 1 slabs beyond it);
-    - each joint's largest shear and dowel force over the runs in whose window it lies (the joints at a
-      window's ends are not in its sub-road: the windowed passage has no spring there);
-    - the space–time map at the instants the whole road's keeps, 0 off the window's slabs."""
-    whole = raw.whole
-    assert raw.q_index is not None
-    sched = raw.schedule
-    t_q = raw.t[raw.q_index]
-    n_j = len(whole.road.joints)
-    y = first_path(system)
-    starts = np.array([t_q[r.start] if r.q.shape[0] else np.inf for r in raw.runs])
-    lte = np.full(n_j, np.nan)
-    for i, tk in enumerate(lte_instants(system, whole, sched)):
-        k = int(np.searchsorted(starts, tk, side="right")) - 1
-        run = raw.runs[max(k, 0)]
-        win = run.window
-        if not (win.first <= i and i + 1 <= win.last):
-            raise AssertionError(f"joint {i + 1} is not inside the window {win.first + 1}–{win.last + 1}")
-        q_at = states_at(t_q[run.start : run.stop], run.q, np.array([tk]))
-        lte[i] = joint_lte(win.basis, q_at[0], i - win.first, y)
-    shear, dowel = np.zeros(n_j), np.zeros(n_j)
-    for run in raw.runs:
-        if run.q.shape[0] == 0 or run.window.last == run.window.first:
-            continue
-        sh, dw = joint_shear_extremes(run.window.basis, run.q)
-        at = slice(run.window.first, run.window.last)
-        shear[at] = np.maximum(shear[at], sh)
-        dowel[at] = np.maximum(dowel[at], dw)
-    keep = map_instants(t_q.size)
-    x = map_x(whole.road)
-    w = np.zeros((keep.size, x.size))
-    rows = np.arange(keep.size)
-    stops = np.array([r.stop for r in raw.runs])
-    which = np.searchsorted(stops, keep, side="right")
-    for k in np.unique(which):
-        run = raw.runs[int(k)]
-        cols, phi = _map_maps(system, run.window, y)
-        mine = which == k
-        w[np.ix_(rows[mine], cols)] = run.q[keep[mine] - run.start] @ phi
-    front = sched.positions(t_q[keep], system.vehicle.offsets[:1])[:, 0]
-    return StateOutputs(lte, shear, dowel, kept_map(whole.road, y, t_q[keep], w, front, x))
