@@ -1,9 +1,10 @@
 """Each slab's peak stress map against its ``sigma_max_MPa_s<s>`` (docs/road.md, "Fields and the stress
-map"): the summary searches a slab at one instant (that of the largest stress under a wheel), the map
-at every stored instant. Three dowelled slabs of the bundled road ([8, 6] functions, a 40 × 30
-reference, 0.25 m patches), a quarter car at 72 km/h on the path y = 1.2 m, with point contact and
-with the patch in the dynamics; for each slab the map's largest value on the default 5 cm lines
-relative to the summary's, where it is and when (and where the wheel is then).
+map"): the summary searches a slab at two instants (that of the largest stress under a wheel and that
+of the largest where the wheel paths meet its transverse edges), the map at every stored instant.
+Three dowelled slabs of the bundled road ([8, 6] functions, a 40 × 30 reference, 0.25 m patches), a
+quarter car at 72 km/h on the path y = 1.2 m, with point contact and with the patch in the dynamics;
+for each slab the map's largest value on the default 5 cm lines relative to the summary's, where it is
+and when (and where the wheel is then).
 
     .venv/bin/python docs/scripts/road_stress_map_vs_summary.py
 """
