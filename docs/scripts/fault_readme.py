@@ -3,7 +3,8 @@ with every joint faulted 3 mm (the leave slab lower) against the same road witho
 
     python docs/scripts/fault_readme.py
 
-The bundled `road` case cut to three slabs, with stresses, variant a at four speeds. Prints a Markdown
+The bundled `road` case cut to three slabs, with stresses, at four speeds, the lorry from rest (a variant
+named "a" without r0, not the paper's variant a). Prints a Markdown
 table; nothing is written.
 """
 
