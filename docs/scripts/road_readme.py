@@ -3,8 +3,9 @@ LTE against the dimensionless joint stiffness k/(K·ℓ) beside Crovetti's fit.
 
     python docs/scripts/road_readme.py
 
-The bundled cases as they are (tyre patches, [16, 10] functions per slab, the modal integrator), variant
-a at four speeds; the static LTE table needs no passage. Prints Markdown tables; nothing is written.
+The bundled cases as they are (tyre patches, [16, 10] functions per slab, the modal integrator), the
+lorry from its static equilibrium (a variant named "a" with no ``r0``, not the paper's variant a with its
+initial displacements) at four speeds; the static LTE table needs no passage. Prints Markdown tables; nothing is written.
 """
 
 from __future__ import annotations
