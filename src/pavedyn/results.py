@@ -45,11 +45,14 @@ def summarise(raw: RawPassage, G: NDArray[np.float64], axle_ids: Sequence[int]) 
     wheel = st.maximum("wheel")
     loads = [float(g) for g in G]
     air, count = st.airborne_s.tolist(), st.liftoffs.tolist()
-    out: dict[str, float] = {"w_max_mm": float(st.stat[0, 0] * 1e3)}
+    from pavedyn.integrators import kernels as k  # loaded with the passage that made ``raw``
+
+    mid = st.stat[0]  # the first observation point: mid-slab
+    out: dict[str, float] = {"w_max_mm": float(mid[k.STAT_MAX] * 1e3)}
     for j, axle in enumerate(axle_ids):
         out[f"dF{axle}_kN"] = ((-P_min[j]) - (-P_max[j])) * 1e-3
-    out["t_w_max_s"] = float(st.stat[0, 4])
-    out["w_min_mm"] = float(st.stat[0, 1] * 1e3)
+    out["t_w_max_s"] = float(mid[k.STAT_T_MAX])
+    out["w_min_mm"] = float(mid[k.STAT_MIN] * 1e3)
     out["w_wheel_max_mm"] = float(wheel.max() * 1e3) if np.isfinite(wheel).any() else float("nan")
     for j, axle in enumerate(axle_ids):
         peak, g = P_max[j], loads[j]
