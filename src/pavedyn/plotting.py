@@ -408,10 +408,7 @@ def stress_map(
 
         _, ax = plt.subplots(figsize=(8.0, 4.4), layout="constrained")
     xs, ys = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    s = np.asarray(sigma, dtype=float) * 1e-6
-    filled = ax.contourf(xs, ys, s.T, levels=20, cmap="viridis")
-    ax.contour(xs, ys, s.T, levels=filled.levels, colors="k", linewidths=0.3, alpha=0.4)
-    ax.figure.colorbar(filled, ax=ax, shrink=0.85, label="bottom-fibre stress σ1 [MPa]")
+    s = _stress_contours(ax, xs, ys, sigma)
     ax.plot([0.0, lx, lx, 0.0, 0.0], [0.0, 0.0, ly, ly, 0.0], color="k", lw=1.2)
     for k, yp in enumerate(paths):
         ax.plot([0.0, lx], [yp, yp], color="w", ls="--", lw=1.0, label="wheel path" if k == 0 else None)
@@ -424,6 +421,16 @@ def stress_map(
     if title is not None:
         ax.set_title(title)
     return ax
+
+
+def _stress_contours(ax: Axes, xs: ArrayLike, ys: ArrayLike, sigma: ArrayLike) -> Any:
+    """Filled contours of σ [Pa] (nx, ny) on xs × ys [m] in MPa, their lines and the colour bar, for
+    :func:`stress_map` and :func:`road_stress_map`; returns σ in MPa."""
+    s = np.asarray(sigma, dtype=float) * 1e-6
+    filled = ax.contourf(xs, ys, s.T, levels=20, cmap="viridis")
+    ax.contour(xs, ys, s.T, levels=filled.levels, colors="k", linewidths=0.3, alpha=0.4)
+    ax.figure.colorbar(filled, ax=ax, shrink=0.85, label="bottom-fibre stress σ1 [MPa]")
+    return s
 
 
 def road_stress_map(
@@ -447,10 +454,7 @@ def road_stress_map(
 
         _, ax = plt.subplots(figsize=(10.0, 3.6), layout="constrained")
     xs, ys = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    s = np.asarray(sigma, dtype=float) * 1e-6
-    filled = ax.contourf(xs, ys, s.T, levels=20, cmap="viridis")
-    ax.contour(xs, ys, s.T, levels=filled.levels, colors="k", linewidths=0.3, alpha=0.4)
-    ax.figure.colorbar(filled, ax=ax, shrink=0.85, label="bottom-fibre stress σ1 [MPa]")
+    s = _stress_contours(ax, xs, ys, sigma)
     for lo, hi in slabs:
         ax.plot([lo, hi, hi, lo, lo], [0.0, 0.0, ly, ly, 0.0], color="k", lw=1.0)
     for k, ((_, hi), (lo, _)) in enumerate(pairwise(slabs)):
