@@ -19,30 +19,19 @@ CPU times of this process (``time.process_time``); run it on one core's threads,
 from __future__ import annotations
 
 import argparse
-import copy
 import time
-import tomllib
 from dataclasses import replace
 
 import paper_case
 
-from pavedyn.io.case import case_from_dict
-from pavedyn.io.presets import bundled_cases
+from pavedyn.io.case import Case, load_case
 from pavedyn.study import run_passage, run_study
 
 
-def road_case(  # type: ignore[no-untyped-def]
-    slabs: int, modes: list[int] | None = None, speeds: list[float] | None = None, dt: float | None = None
-):
-    data = copy.deepcopy(tomllib.loads(bundled_cases()["road"]))
-    data["road"]["slabs"] = slabs
-    if dt is not None:
-        data["study"]["dt"] = dt
-    if modes is not None:
-        data["slab"]["modes"] = modes
-    if speeds is not None:
-        data["study"]["speeds_kmh"] = speeds
-    return case_from_dict(data, f"road-{slabs}")
+def road_case(slabs: int, modes: list[int] | None = None, speeds: list[float] | None = None) -> Case:
+    """The bundled road with ``slabs`` slabs (and ``modes``, ``speeds`` if given)."""
+    values = {"road.slabs": slabs, "slab.modes": modes, "study.speeds_kmh": speeds}
+    return load_case("road").with_values({k: v for k, v in values.items() if v is not None})
 
 
 def main() -> None:

@@ -15,14 +15,10 @@ has none), one on 5, eight on 20; hence the 5-slab road here, the fewest slabs t
 
 from __future__ import annotations
 
-import copy
-import tomllib
-
 import numpy as np
 import pytest
 
-from pavedyn.io.case import case_from_dict
-from pavedyn.io.presets import bundled_cases
+from pavedyn.io.case import load_case
 from pavedyn.study import run_passage
 
 KMH = 80.0
@@ -31,11 +27,7 @@ KMH = 80.0
 def _road(slabs: int):  # type: ignore[no-untyped-def]
     """The bundled road (patches, dowelled free-edge slabs) with ``slabs`` slabs of [6, 4] modes and
     ζ = 0.05 (the case the spike was found in, with fewer modes: the table's ends do not depend on them)."""
-    data = copy.deepcopy(tomllib.loads(bundled_cases()["road"]))
-    data["road"]["slabs"] = slabs
-    data["slab"]["modes"] = [6, 4]
-    data["slab"]["zeta"] = 0.05
-    return case_from_dict(data, f"road-{slabs}")
+    return load_case("road").with_values({"road.slabs": slabs, "slab.modes": [6, 4], "slab.zeta": 0.05})
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,7 @@ import numpy as np
 
 from pavedyn.integrators.arrays import slab_arrays
 from pavedyn.integrators.window import window
-from pavedyn.io.case import case_from_dict
+from pavedyn.io.case import case_from_dict, load_case
 from pavedyn.io.presets import bundled_cases
 from pavedyn.slab.plate import modal_damping
 
@@ -67,12 +67,8 @@ V = 80.0 / 3.6
 
 def _system(slabs: int, **joints: float):  # type: ignore[no-untyped-def]
     """The bundled road (dowelled joints, or ``joints`` instead) with [6, 4] functions per slab."""
-    data = copy.deepcopy(tomllib.loads(bundled_cases()["road"]))
-    data["road"]["slabs"] = slabs
-    data["slab"]["modes"] = [6, 4]
-    if joints:
-        data["road"]["joints"] = dict(joints)
-    return case_from_dict(data, f"road-{slabs}")
+    values = {"road.slabs": slabs, "slab.modes": [6, 4]} | ({"road.joints": dict(joints)} if joints else {})
+    return load_case("road").with_values(values)
 
 
 def _study_raw(system, windows=None, margin: int = 1):  # type: ignore[no-untyped-def]
@@ -217,11 +213,7 @@ def test_the_window_meets_the_whole_road_where_the_slabs_are_damped() -> None:
 
     worst = {}
     for zeta in (0.0, 0.05):
-        data = copy.deepcopy(tomllib.loads(bundled_cases()["road"]))
-        data["road"]["slabs"] = 4
-        data["slab"]["modes"] = [6, 4]
-        data["slab"]["zeta"] = zeta
-        case = case_from_dict(data, "road-4")
+        case = load_case("road").with_values({"road.slabs": 4, "slab.modes": [6, 4], "slab.zeta": zeta})
         system, spec = case.system(), case.study()
         a = run_passage(system, spec, spec.variants[0], 80.0, histories=False).summary
         b = run_passage(system, replace(spec, window=1), spec.variants[0], 80.0, histories=False).summary

@@ -15,24 +15,17 @@ paper's ω_b).
 from __future__ import annotations
 
 import argparse
-import copy
-import tomllib
 
 import numpy as np
 
-from pavedyn.io.case import case_from_dict
-from pavedyn.io.presets import bundled_cases
+from pavedyn.io.case import Case, load_case
 from pavedyn.study import run_passage
 
 
-def road(slabs: int, omega_b: float | None, zeta: float | None = None):  # type: ignore[no-untyped-def]
-    data = copy.deepcopy(tomllib.loads(bundled_cases()["road"]))
-    data["road"]["slabs"] = slabs
-    if omega_b is not None:
-        data["slab"]["omega_b"] = omega_b
-    if zeta is not None:
-        data["slab"]["zeta"] = zeta
-    return case_from_dict(data, f"road-{slabs}")
+def road(slabs: int, omega_b: float | None, zeta: float | None = None) -> Case:
+    """The bundled road with ``slabs`` slabs (and ω_b, ζ if given)."""
+    values = {"road.slabs": slabs, "slab.omega_b": omega_b, "slab.zeta": zeta}
+    return load_case("road").with_values({k: v for k, v in values.items() if v is not None})
 
 
 def main() -> None:

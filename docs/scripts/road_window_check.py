@@ -24,28 +24,21 @@ window's error over the same stretch is given beside it (``…, 1..n−1``).
 from __future__ import annotations
 
 import argparse
-import copy
 import time
-import tomllib
 from dataclasses import replace
 
 import numpy as np
 
-from pavedyn.io.case import case_from_dict
-from pavedyn.io.presets import bundled_cases
+from pavedyn.io.case import Case, load_case
 from pavedyn.study import run_passage
 
 COLUMNS = ("w_wheel_max_mm_s", "w_max_mm_s", "lte_j")
 
 
-def road_case(slabs: int, modes: list[int] | None = None, zeta: float = 0.0):  # type: ignore[no-untyped-def]
-    data = copy.deepcopy(tomllib.loads(bundled_cases()["road"]))
-    data["road"]["slabs"] = slabs
-    if modes is not None:
-        data["slab"]["modes"] = modes
-    if zeta:
-        data["slab"]["zeta"] = zeta
-    return case_from_dict(data, f"road-{slabs}")
+def road_case(slabs: int, modes: list[int] | None = None, zeta: float = 0.0) -> Case:
+    """The bundled road with ``slabs`` slabs, ζ = ``zeta`` (and ``modes`` if given)."""
+    values = {"road.slabs": slabs, "slab.zeta": zeta} | ({} if modes is None else {"slab.modes": modes})
+    return load_case("road").with_values(values)
 
 
 def _columns(a: dict, b: dict, last_slab: int, last_joint: int) -> dict[str, float]:  # type: ignore[type-arg]
