@@ -342,21 +342,27 @@ def moments_on_grid(
 
 
 def point_stresses(
-    model: StressModel, q_rem: FloatArray, P: FloatArray, x: FloatArray, extra: FloatArray | None = None
+    model: StressModel,
+    q_rem: FloatArray,
+    P: FloatArray,
+    x: FloatArray,
+    extra: FloatArray | None = None,
+    n: int | None = None,
 ) -> FloatArray:
-    """Largest principal bottom-fibre stress σ1 [Pa] at every point of ``model.points`` (the probes,
-    then the edge points) and stored instant, (n_t, n_points): q_rem (n_t, n_modes) the dynamic
-    remainder, P and x (n_t, n_axles); ``extra`` (n_t, n_points, 3) reference moments [N·m/m] added (a
-    road's joints)."""
+    """Largest principal bottom-fibre stress σ1 [Pa] at the first ``n`` (None: every) points of
+    ``model.points`` (the probes, then the edge points) and stored instant, (n_t, n): q_rem
+    (n_t, n_modes) the dynamic remainder, P and x (n_t, n_axles); ``extra`` (n_t, n_points, 3)
+    reference moments [N·m/m] added (a road's joints)."""
     basis = model.basis
     n_t = q_rem.shape[0]
-    s = np.zeros((n_t, len(model.points)))
-    if not model.points:
+    points = model.points[:n]
+    s = np.zeros((n_t, len(points)))
+    if not points:
         return s
-    ref = model.reference_moments(model.at_probes, P, x)  # (n_t, n_points, 3)
+    ref = model.reference_moments(model.at_probes[:, :, : len(points)], P, x)  # (n_t, n, 3)
     if extra is not None:
-        ref = ref + extra
-    for k, (xp, yp) in enumerate(model.points):
+        ref = ref + extra[:, : len(points)]
+    for k, (xp, yp) in enumerate(points):
         dyn = np.stack(basis.moments_paired(q_rem, np.full(n_t, xp), np.full(n_t, yp)), axis=-1)
         s[:, k] = sigma_1(basis.plate.h, dyn + ref[:, k])
     return s
@@ -368,7 +374,7 @@ def probe_stresses(
     """Largest principal bottom-fibre stress σ1 [Pa] at every probe and stored instant, (n_t, n_probes)
     (:func:`point_stresses`' first columns). (The probes' deflections are observed in the
     integrators, at every step: :meth:`pavedyn.coupling.CoupledSystem.point_factors`.)"""
-    return point_stresses(model, q_rem, P, x, extra)[:, : len(model.probes)]
+    return point_stresses(model, q_rem, P, x, extra, len(model.probes))
 
 
 def passage_stresses(
